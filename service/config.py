@@ -53,6 +53,42 @@ class Settings(BaseSettings):
     max_transient_revolutions: int = Field(
         2000, ge=10, description="Largest number of simulated revolutions per speed"
     )
+    workers: int = Field(
+        0,
+        ge=0,
+        le=64,
+        description="Worker processes that compute analyses (0: one per CPU core); a computation "
+        "past its time limit is stopped by ending its process",
+    )
+    time_limit_s: float = Field(
+        120.0,
+        gt=0,
+        description="Wall-clock limit of one analysis computation [s]; past it the "
+        "work is stopped and the request answered 504",
+    )
+    job_time_limit_s: float = Field(
+        900.0, gt=0, description="Wall-clock limit of one sweep or optimisation job [s]"
+    )
+    job_work_budget: float = Field(
+        3_000_000.0,
+        gt=0,
+        description="Largest work of one sweep or optimisation job in cost units (about 1 ms "
+        "each, summed over its analyses); larger is refused with 422 before any work starts",
+    )
+    max_jobs: int = Field(
+        64,
+        ge=1,
+        description="Sweep/optimisation jobs kept (finished ones are dropped oldest first)",
+    )
+    api_keys: str = Field(
+        "",
+        description="Comma-separated API keys; when set, every route but /livez, /readyz and "
+        "/docs needs one (header X-API-Key or Authorization: Bearer); empty: no authentication",
+    )
+    cors_origins: str = Field(
+        "",
+        description="Comma-separated origins allowed by CORS (* for any); empty: CORS off",
+    )
 
 
 @lru_cache
