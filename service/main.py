@@ -13,7 +13,7 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI
 from fastapi.routing import APIRoute
 
-from . import docs, errors, warmup
+from . import docs, errors, security, warmup
 from .cache import MODEL_VERSION
 from .config import Settings, get_settings
 from .engine import Engine
@@ -58,6 +58,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.engine = engine
     errors.install(app)
+    security.install(app, settings)
     app.add_middleware(RequestContextMiddleware, metrics=metrics)
     app.include_router(health.router)
     app.include_router(api_router)
