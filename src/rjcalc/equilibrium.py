@@ -36,7 +36,7 @@ from .film import (
     film_force,
     film_force_polar,
 )
-from .model import STANDARD_GRAVITY, Bearing, System
+from .model import STANDARD_GRAVITY, Bearing, System, speed_text
 
 #: Relative step of the central differences (displacement ``h C``, velocity ``h C omega``), as
 #: in :func:`rjcalc.film.film_coefficients`: truncation O(h^2) ~ 1e-12, rounding ~ 1e-10.
@@ -115,9 +115,9 @@ def equilibrium_eccentricity(bearing: Bearing, viscosity: float, speed, load) ->
     if np.any(target > capacity):
         worst = np.argmax(target / capacity)
         raise ContactError(
-            f"load {load.flat[worst]:.6g} N at {speed.flat[worst]:.6g} rad/s needs an eccentricity"
-            f" ratio beyond {ECCENTRICITY_LIMIT}: the film cannot carry it (the speed must be at"
-            f" least {load.flat[worst] / capacity.flat[worst]:.6g} rad/s)"
+            f"load {load.flat[worst]:.6g} N at {speed_text(speed.flat[worst])} needs an "
+            f"eccentricity ratio beyond {ECCENTRICITY_LIMIT}: the film cannot carry it (the "
+            f"speed must be at least {speed_text(load.flat[worst] / capacity.flat[worst])})"
         )
     lo, hi = np.zeros(target.shape), np.full(target.shape, ECCENTRICITY_LIMIT)
     g_lo, g_hi = -target.copy(), (capacity - target) * (1.0 - ECCENTRICITY_LIMIT**2) ** 2

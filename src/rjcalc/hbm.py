@@ -44,7 +44,7 @@ from .equilibrium import static_equilibrium
 from .errors import ContactError, ConvergenceError, InputError
 from .film import ECCENTRICITY_LIMIT, force_scale
 from .hill import floquet_exponents
-from .model import System, check_speeds
+from .model import System, check_speeds, speed_text
 from .results import AfcBranch
 
 logger = logging.getLogger(__name__)
@@ -336,7 +336,7 @@ def _segment(
         u, lam = u[:-1], lam[:-1]
     folds = branch.folds[branch.folds < lam.size - 1]
     message = re.sub(
-        r"lam = ([-+.0-9eE]+)", lambda m: f"{dw * float(m.group(1)):.6g} rad/s", branch.message
+        r"lam = ([-+.0-9eE]+)", lambda m: speed_text(dw * float(m.group(1))), branch.message
     )
     return _Sweep(lam, u, folds, dw * branch.fold_lam[: folds.size], branch.status, message)
 
@@ -471,7 +471,7 @@ def _refine_event(
         s = (omega - w0) / (w1 - w0)
         result = newton(problem, (1.0 - s) * u0 + s * u1, omega)
         if not result.converged:
-            raise ConvergenceError(f"no orbit at {omega:.6g} rad/s: {result.message}")
+            raise ConvergenceError(f"no orbit at {speed_text(omega)}: {result.message}")
         return result.u
 
     def growth(omega: float) -> float:
@@ -557,7 +557,7 @@ def hbm_afc(
     try:
         q_static = static_equilibrium(system, float(speeds[0]))
     except ContactError:
-        message = f"the static load needs eps >= {ECCENTRICITY_LIMIT} at {speeds[0]:.6g} rad/s"
+        message = f"the static load needs eps >= {ECCENTRICITY_LIMIT} at {speed_text(speeds[0])}"
         return HbmAfc([], [], h, samples_for(h), None, 2, message)
     scale = reference_force(system, float(speeds[-1]))
     u_first = q_static / system.bearing.radial_clearance

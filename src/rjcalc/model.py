@@ -49,6 +49,12 @@ def rad_s_to_rpm(omega: float | np.ndarray) -> float | np.ndarray:
     return omega / RAD_S_PER_RPM
 
 
+def speed_text(omega: float, digits: int = 6) -> str:
+    """A rotor speed for messages, in both units: ``"523.599 rad/s (5000 rpm)"``. The core
+    computes in rad/s; the service and its users speak rpm."""
+    return f"{omega:.{digits}g} rad/s ({omega / RAD_S_PER_RPM:.{digits}g} rpm)"
+
+
 def _require(
     field: str, value: float, *, positive: bool = False, nonnegative: bool = False
 ) -> None:

@@ -53,7 +53,7 @@ import numpy as np
 
 from .errors import InputError
 from .film import ECCENTRICITY_LIMIT, NEAR_CONTACT_ECCENTRICITY, film_force, film_force_polar
-from .model import FILM_MODELS, Bearing, System
+from .model import FILM_MODELS, Bearing, System, speed_text
 from .results import AfcBranch
 
 #: The paper's film model for eq. (9): infinitely long bearing, Gümbel half film.
@@ -721,12 +721,12 @@ def _summary(onset, whirl_range, model: EquivalentModel) -> str:
         return f"no circular whirl orbit exists (D = {model.damping_ratio:.3g})"
     if onset is None:
         return (
-            f"whirl orbits exist from {whirl_range[0]:.6g} rad/s up: the branch does not reach "
+            f"whirl orbits exist from {speed_text(whirl_range[0])} up: the branch does not reach "
             f"the centre (no Hopf point: D = {model.damping_ratio:.3g} >= 1), it recedes to "
             "infinite speed as chi -> 0"
         )
-    text = f"whirl orbits exist from {whirl_range[0]:.6g} to {whirl_range[1]:.6g} rad/s"
-    return f"Hopf point at {onset[0]:.6g} rad/s, whirl ratio {onset[1] / onset[0]:.4g}; {text}"
+    text = f"whirl orbits exist from {speed_text(whirl_range[0])} to {speed_text(whirl_range[1])}"
+    return f"Hopf point at {speed_text(onset[0])}, whirl ratio {onset[1] / onset[0]:.4g}; {text}"
 
 
 def paper_afc(system: System, speeds, *, film_model: str = PAPER_FILM_MODEL) -> PaperResult:

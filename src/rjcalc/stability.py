@@ -44,7 +44,7 @@ from scipy.optimize import brentq
 
 from .equilibrium import equilibrium_eccentricity, equilibrium_linearisation, static_film
 from .errors import InputError
-from .model import System, check_speeds
+from .model import System, check_speeds, speed_text
 
 #: A pair is oscillatory when ``Im lambda > OSCILLATORY_TOL * |lambda|`` (rounding of real roots).
 OSCILLATORY_TOL = 1e-9
@@ -324,7 +324,7 @@ def _onset_in(system: System, lo: float, hi: float, eps_lo: float, eps_hi: float
         eccentricity_ratio=float(eps),
         at_range_start=False,
         status=0,
-        message=f"onset of instability at {speed:.10g} rad/s, whirl ratio {whirl:.4g}",
+        message=f"onset of instability at {speed_text(speed, 10)}, whirl ratio {whirl:.4g}",
     )
 
 
@@ -344,7 +344,7 @@ def _first_onset(system: System, speeds: np.ndarray, growth: np.ndarray, eps: np
         eccentricity_ratio=float(eps[0]),
         at_range_start=True,
         status=1,
-        message=f"unstable already at the start of the range, {speeds[0]:.6g} rad/s",
+        message=f"unstable already at the start of the range, {speed_text(speeds[0])}",
     )
 
 

@@ -20,6 +20,7 @@ from rjcalc.model import (
     rad_s_to_rpm,
     rpm_to_rad_s,
     shaft_stiffness_from_geometry,
+    speed_text,
 )
 
 BEARING = Bearing(diameter=0.02, length=0.02, radial_clearance=6e-5)
@@ -145,3 +146,8 @@ def test_check_speeds_rejects_bad_ranges(speeds, minimum):
 def test_check_speeds_accepts_a_scalar_and_an_increasing_range():
     assert_allclose(check_speeds(5.0), [5.0])
     assert_allclose(check_speeds([1.0, 2.0, 3.0], minimum=2), [1.0, 2.0, 3.0])
+
+
+def test_speed_text_gives_both_units() -> None:
+    # 5000 rpm = 5000 * 2 pi / 60 rad/s = 523.599 rad/s (6 significant digits)
+    assert speed_text(5000 * 2 * np.pi / 60) == "523.599 rad/s (5000 rpm)"
