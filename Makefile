@@ -20,14 +20,20 @@ $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --upgrade pip
 
+# Two installs: the service alone (what `make serve` needs), and everything for the tests.
+$(VENV)/.installed-service: pyproject.toml | $(BIN)/activate
+	$(BIN)/python -m pip install -e ".[service]"
+	touch $@
+
 $(VENV)/.installed: pyproject.toml | $(BIN)/activate
 	$(BIN)/python -m pip install -e ".[dev]"
-	touch $@
+	touch $@ $(VENV)/.installed-service
 
 install: $(VENV)/.installed
 
-# Worker processes: uvicorn reads WEB_CONCURRENCY (default 1), e.g. `WEB_CONCURRENCY=2 make serve`.
-serve: install
+# Server processes: uvicorn reads WEB_CONCURRENCY (default 1), e.g. `WEB_CONCURRENCY=2 make serve`;
+# each computes in its own pool of worker processes (RJCALC_WORKERS, default one per core).
+serve: $(VENV)/.installed-service
 	$(BIN)/uvicorn service.main:app --host $(HOST) --port $(PORT)
 
 # The offline-docs test drives Debian's Chromium. As root we install it; otherwise we say so, and
