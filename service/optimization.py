@@ -1,0 +1,523 @@
+"""``POST /v1/optimize``: from the request to :func:`rjcalc.optimize.minimize_design` and back.
+
+:func:`plan` validates a request up front (every 422 before any work: bounds inside each field's
+own range, checked by building the system at the box's corners; choices valid; the zone band
+inside the speed range; the work within the job budget) and returns an :class:`OptimizePlan`,
+whose :meth:`OptimizePlan.run` is the job (it runs in the job's coordinator thread).
+
+Each candidate design is the request's system with the variables' fields replaced, analysed by
+ONE AFC (amplitude objectives and every constraint) and/or one stability map (the threshold
+objective); a generation's candidates go to the worker pool together through
+:meth:`service.jobs.JobContext.evaluate` (parallel, cached). A candidate whose analysis fails is
+infeasible, its error kept in the result's points.
+
+Definitions (the numbers a client reads):
+
+* peak rotor / support amplitude [m]: the largest amplitude on the AFC's run-up and run-down
+  (what the machine shows on a slow run); where a method gives no runs (``paper``), the largest
+  over its stable branch points;
+* film thickness [m]: ``C (1 - eps)`` with ``eps`` the largest eccentricity ratio over the AFC's
+  stable branch points (the orbits the machine can hold; a method's transient samples beyond an
+  onset carry no eccentricity in the AFC response);
+* threshold [rpm]: ``threshold_rpm`` of ``/v1/stability`` over ``speed``; stable over the whole
+  range counts as the range's stop (the result then says ``threshold_above_range``);
+* self-excited band: the length [rpm] of the AFC's zones inside ``[a, b]`` (a zone that touches
+  the band counts at least one speed step).
+
+Violations are normalised for the optimiser: ``1 - h/h_min``, ``eps/eps_max - 1``, the
+self-excited length over the band's width (or minus the gap to the nearest zone over the width
+when none is inside). The path handling here duplicates the idea of ``service/sweep.py``'s (JOBS
+is writing it at the same time); the two should become one.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from fastapi.exceptions import RequestValidationError
+from pydantic import ValidationError
+
+from rjcalc.errors import RjcalcError
+from rjcalc.optimize import Evaluation, Variable, minimize_design
+
+from . import analyses
+from .jobs import JobContext
+from .schemas.afc import AfcRequest, AfcResponse
+from .schemas.jobs import PointError
+from .schemas.optimize import (
+    CandidateAnalysis,
+    ChoiceVariable,
+    ConstraintOut,
+    DesignPoint,
+    OptimizeRequest,
+    OptimizeResult,
+    RangeVariable,
+)
+from .schemas.stability import StabilityRequest, StabilityResponse
+from .schemas.system import SystemIn
+
+#: A met constraint binds when its margin is below this fraction of its limit: differential
+#: evolution approaches a constraint boundary from the feasible side and stops when the
+#: population's objectives agree to ``tolerance`` (1 % by default), which leaves the optimum
+#: within about that fraction of the boundary.
+BINDING_TOLERANCE = 0.02
+#: Keep this much time [s] before the job's deadline when deciding whether another generation
+#: fits (on top of the last generation's duration): the result is assembled after it.
+DEADLINE_MARGIN_S = 1.0
+
+Value = float | str
+CLEARANCE = "system.bearing.radial_clearance_m"
+
+
+# --- fields by path ------------------------------------------------------------------------------
+
+
+def _invalid(loc: Sequence[str | int], msg: str) -> RequestValidationError:
+    return RequestValidationError([{"loc": ("body", *loc), "msg": msg, "type": "value_error"}])
+
+
+def with_values(system: SystemIn, changes: Sequence[tuple[str, Value]]) -> SystemIn:
+    """``system`` with the fields at ``path`` set to ``value``, re-validated by the schema.
+
+    Raises pydantic's ValidationError (a value outside the field's range), ValueError (a path
+    that does not apply to this system) or the core's InputError (``to_core``: unknown grade).
+    """
+    body = system.model_dump()
+    for path, value in changes:
+        _, part, name = path.split(".")
+        section = dict(body[part])
+        if part == "support" and section["kind"] != "elastic":
+            raise ValueError(f"{path} needs an elastic support; system.support is rigid")
+        if part == "oil" and name == "viscosity_pa_s":
+            section = {"viscosity_pa_s": value}
+        elif part == "oil":  # grade, at the base oil's temperature
+            if section.get("temperature_c") is None:
+                raise ValueError(f"{path} needs system.oil.temperature_c (the oil's temperature)")
+            section = {"grade": value, "temperature_c": section["temperature_c"]}
+        else:
+            section[name] = value
+        body[part] = section
+    built = SystemIn.model_validate(body)
+    built.to_core()  # the core's own checks (unknown oil grade, ...)
+    return built
+
+
+def _reason(exc: Exception) -> str:
+    if isinstance(exc, ValidationError):
+        return "; ".join(e["msg"] for e in exc.errors())
+    return str(exc)
+
+
+# --- the plan ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class OptimizePlan:
+    """A validated optimisation: variables for the core, the analyses each candidate needs and
+    the work it takes (cost units of about 1 ms)."""
+
+    request: OptimizeRequest
+    variables: tuple[Variable, ...]
+    needs_afc: bool
+    needs_stability: bool
+    cost_per_candidate: float
+    max_evaluations: int
+    constraint_names: tuple[str, ...] = field(default=())
+
+    @property
+    def cost(self) -> float:
+        return self.cost_per_candidate * self.max_evaluations
+
+    def decode(self, x: np.ndarray) -> list[tuple[str, Value]]:
+        """A design (N,) as ``[(path, value)]``: choices by index."""
+        out: list[tuple[str, Value]] = []
+        for v, xi in zip(self.request.variables, x, strict=True):
+            value = v.values[int(round(xi))] if isinstance(v, ChoiceVariable) else float(xi)
+            out.append((v.path, value))
+        return out
+
+    def afc_request(self, system: SystemIn) -> AfcRequest:
+        r = self.request
+        return AfcRequest(
+            system=system, speed=r.speed, method=r.method, transient=r.transient, hbm=r.hbm
+        )
+
+    def stability_request(self, system: SystemIn) -> StabilityRequest:
+        return StabilityRequest(system=system, speed=self.request.speed)
+
+    def run(self, ctx: JobContext) -> OptimizeResult:
+        """The job: the optimiser, each generation evaluated on the pool (module docstring)."""
+        return _Run(self, ctx).optimise()
+
+
+def plan(request: OptimizeRequest) -> OptimizePlan:
+    """Validate ``request`` beyond its schema (422 naming the field) and plan its work."""
+    _check_variables(request)
+    _check_corners(request)
+    _check_constraints(request)
+    threshold = request.objective.kind == "threshold_speed"
+    needs_afc = not threshold or bool(request.constraints.names())
+    base_afc = AfcRequest(
+        system=request.system, speed=request.speed, method=request.method,
+        transient=request.transient, hbm=request.hbm,
+    )  # fmt: skip
+    cost = (analyses.afc_cost(base_afc) if needs_afc else 0.0) + (
+        analyses.stability_cost(StabilityRequest(system=request.system, speed=request.speed))
+        if threshold
+        else 0.0
+    )
+    options = request.options
+    variables = tuple(
+        Variable(v.path, 0, len(v.values) - 1, integer=True)
+        if isinstance(v, ChoiceVariable)
+        else Variable(v.path, v.lower, v.upper, log=v.scale == "log")
+        for v in request.variables
+    )
+    return OptimizePlan(
+        request=request,
+        variables=variables,
+        needs_afc=needs_afc,
+        needs_stability=threshold,
+        cost_per_candidate=cost,
+        # the start, the generations and the final look-up of the optimum's analysis
+        max_evaluations=options.population * (options.max_generations + 1) + 1,
+        constraint_names=tuple(request.constraints.names()),
+    )
+
+
+def _check_variables(request: OptimizeRequest) -> None:
+    """Each bound and each choice gives a valid system on its own."""
+    for i, v in enumerate(request.variables):
+        if isinstance(v, RangeVariable):
+            candidates: list[tuple[str | int, ...]] = [("lower",), ("upper",)]
+            values: list[Value] = [v.lower, v.upper]
+        else:
+            candidates = [("values", j) for j in range(len(v.values))]
+            values = list(v.values)
+        for where, value in zip(candidates, values, strict=True):
+            try:
+                with_values(request.system, [(v.path, value)])
+            except (ValidationError, ValueError, RjcalcError) as exc:
+                raise _invalid(
+                    ("variables", i, *where), f"{v.path} = {value!r}: {_reason(exc)}"
+                ) from None
+    if request.objective.kind == "peak_support_amplitude" and request.system.support.kind == (
+        "rigid"
+    ):
+        raise _invalid(
+            ("objective", "kind"), "the supports are rigid: their amplitude is 0 for every design"
+        )
+
+
+def _check_corners(request: OptimizeRequest) -> None:
+    """Every corner of the box is a valid system: bounds valid one at a time may not be valid
+    together where one field's range depends on another (the clearance must stay below the
+    journal radius). A choice variable's corners are its smallest and largest value (a grade's,
+    its first: grades do not interact)."""
+    ends = [
+        [(v.path, v.lower), (v.path, v.upper)]
+        if isinstance(v, RangeVariable)
+        else [(v.path, v.values[0])]
+        if isinstance(v.values[0], str)
+        else [(v.path, min(v.values)), (v.path, max(v.values))]
+        for v in request.variables
+    ]
+    for corner in itertools.product(*ends):
+        try:
+            with_values(request.system, list(corner))
+        except (ValidationError, ValueError, RjcalcError) as exc:
+            shown = ", ".join(f"{p} = {x!r}" for p, x in corner)
+            raise _invalid(
+                ("variables",), f"the design {shown} is invalid: {_reason(exc)}"
+            ) from None
+
+
+def _largest_clearance(request: OptimizeRequest) -> float:
+    """The largest radial clearance [m] any design of the search can have."""
+    for v in request.variables:
+        if v.path == CLEARANCE:
+            return v.upper if isinstance(v, RangeVariable) else float(max(v.values))
+    return request.system.bearing.radial_clearance_m
+
+
+def _check_constraints(request: OptimizeRequest) -> None:
+    """The zone band inside the speed range; a film thickness below the largest clearance."""
+    band = request.constraints.no_self_excited_between_rpm
+    speed = request.speed
+    film = request.constraints.min_film_thickness_m
+    largest = _largest_clearance(request)
+    if film is not None and film >= largest:
+        raise _invalid(
+            ("constraints", "min_film_thickness_m"),
+            f"{film} m can never be met: the film thickness C (1 - eps) is below the radial "
+            f"clearance C, at most {largest} m in this search",
+        )
+    if band is not None and not (speed.start_rpm <= band[0] and band[1] <= speed.stop_rpm):
+        raise _invalid(
+            ("constraints", "no_self_excited_between_rpm"),
+            f"[{band[0]}, {band[1]}] rpm must lie inside the speed range "
+            f"[{speed.start_rpm}, {speed.stop_rpm}] rpm (the AFC is computed there only)",
+        )
+
+
+# --- evaluating candidates -----------------------------------------------------------------------
+
+
+def peak(response: AfcResponse, quantity: str) -> float:
+    """Largest ``quantity`` (rotor_amplitude_m, support_amplitude_m) on the run-up and run-down,
+    or over the stable branch points when the method gives no runs; NaN when none is known."""
+    runs = [r for r in (response.run_up, response.run_down) if r is not None]
+    if runs:
+        values = [a for r in runs for a in getattr(r, quantity)]
+    else:
+        values = [
+            a
+            for b in response.branches
+            for a, ok in zip(getattr(b, quantity), b.stable, strict=True)
+            if ok
+        ]
+    known = [a for a in values if a is not None]
+    return max(known) if known else math.nan
+
+
+def max_stable_eccentricity(response: AfcResponse) -> float:
+    """Largest eccentricity ratio over the stable branch points (NaN when there are none)."""
+    values = [
+        e
+        for b in response.branches
+        for e, ok in zip(b.eccentricity_ratio, b.stable, strict=True)
+        if ok and e is not None
+    ]
+    return max(values) if values else math.nan
+
+
+def band_overlap(response: AfcResponse, band: tuple[float, float], step: float) -> tuple:
+    """``(self-excited length inside the band [rpm], normalised violation)`` (module docstring)."""
+    a, b = band
+    width = b - a
+    overlap, gap = 0.0, width
+    for z in response.zones:
+        if z.start_rpm <= b and z.end_rpm >= a:
+            overlap += max(min(b, z.end_rpm) - max(a, z.start_rpm), step)
+        else:
+            gap = min(gap, a - z.end_rpm if z.end_rpm < a else z.start_rpm - b)
+    return overlap, overlap / width if overlap > 0 else -gap / width
+
+
+@dataclass
+class _Candidate:
+    """One evaluated design: its values, analyses (or the error), objective and constraints."""
+
+    values: list[tuple[str, Value]]
+    afc: AfcResponse | None = None
+    stability: StabilityResponse | None = None
+    error: PointError | None = None
+    objective: float = math.nan  # API units (m, rpm)
+    constraint_values: list[float | None] = field(default_factory=list)
+    violations: list[float] = field(default_factory=list)
+
+
+class _Run:
+    """One optimisation job: the evaluator the core calls, and the result."""
+
+    def __init__(self, plan: OptimizePlan, ctx: JobContext) -> None:
+        self.plan = plan
+        self.ctx = ctx
+        self.candidates: list[_Candidate] = []
+        self.last_generation_s = 0.0
+        self.maximise = plan.request.objective.kind == "threshold_speed"
+
+    # the core's black box: designs (S, N) -> S evaluations, one generation at a time
+    def evaluate_batch(self, designs: np.ndarray) -> list[Evaluation]:
+        began = time.monotonic()
+        batch = [self._prepare(x) for x in designs]
+        ready = [c for c, _ in batch if c.error is None]
+        systems = [s for c, s in batch if c.error is None]
+        done_before = len(self.candidates)
+        total = self.plan.max_evaluations
+
+        def progress(done: int, count: int) -> None:
+            self.ctx.progress(done_before + done, total, f"evaluating {count} designs")
+
+        if self.plan.needs_afc:
+            afcs = self.ctx.evaluate(
+                "afc", [self.plan.afc_request(s) for s in systems], analyses.run_afc,
+                on_point=progress,
+            )  # fmt: skip
+            for c, out in zip(ready, afcs, strict=True):
+                self._attach(c, "afc", out)
+        if self.plan.needs_stability:
+            maps = self.ctx.evaluate(
+                "stability", [self.plan.stability_request(s) for s in systems],
+                analyses.run_stability, on_point=progress,
+            )  # fmt: skip
+            for c, out in zip(ready, maps, strict=True):
+                self._attach(c, "stability", out)
+        for c, _ in batch:
+            self._score(c)
+        self.candidates += [c for c, _ in batch]
+        self.last_generation_s = time.monotonic() - began
+        return [self._evaluation(c) for c, _ in batch]
+
+    def _prepare(self, x: np.ndarray) -> tuple[_Candidate, SystemIn | None]:
+        values = self.plan.decode(x)
+        candidate = _Candidate(values=values)
+        try:
+            return candidate, with_values(self.plan.request.system, values)
+        except (ValidationError, ValueError, RjcalcError) as exc:  # only between valid corners
+            candidate.error = PointError(loc=["body", "variables"], msg=_reason(exc),
+                                         type="value_error")  # fmt: skip
+            return candidate, None
+
+    @staticmethod
+    def _attach(candidate: _Candidate, name: str, out: Any) -> None:
+        if isinstance(out, PointError):
+            candidate.error = candidate.error or out
+        else:
+            setattr(candidate, name, out)
+
+    def _score(self, c: _Candidate) -> None:
+        """Objective and constraints of one candidate from its analyses (module docstring)."""
+        request = self.plan.request
+        kind = request.objective.kind
+        n = len(self.plan.constraint_names)
+        if c.error is not None:
+            c.constraint_values, c.violations = [None] * n, [math.inf] * n
+            return
+        if kind == "threshold_speed":
+            assert c.stability is not None
+            threshold = c.stability.threshold_rpm
+            c.objective = request.speed.stop_rpm if threshold is None else threshold
+        else:
+            assert c.afc is not None
+            quantity = (
+                "rotor_amplitude_m" if kind == "peak_rotor_amplitude" else ("support_amplitude_m")
+            )
+            c.objective = peak(c.afc, quantity)
+        self._constraints(c)
+
+    def _constraints(self, c: _Candidate) -> None:
+        limits = self.plan.request.constraints
+        for name in self.plan.constraint_names:
+            assert c.afc is not None
+            eps = max_stable_eccentricity(c.afc)
+            if name == "min_film_thickness_m":
+                clearance = float(dict(c.values).get(CLEARANCE,
+                                  self.plan.request.system.bearing.radial_clearance_m))  # fmt: skip
+                value = clearance * (1.0 - eps)
+                violation = 1.0 - value / limits.min_film_thickness_m
+            elif name == "max_eccentricity_ratio":
+                value = eps
+                violation = eps / limits.max_eccentricity_ratio - 1.0
+            else:
+                speed = self.plan.request.speed
+                step = (speed.stop_rpm - speed.start_rpm) / (speed.points - 1)
+                value, violation = band_overlap(c.afc, limits.no_self_excited_between_rpm, step)
+            c.constraint_values.append(None if math.isnan(value) else value)
+            c.violations.append(violation)  # NaN (no stable point): violated, for the core
+
+    def _evaluation(self, c: _Candidate) -> Evaluation:
+        objective = -c.objective if self.maximise else c.objective
+        return Evaluation(objective=objective, violations=tuple(c.violations))
+
+    # --- the run --------------------------------------------------------------------------
+
+    def should_stop(self) -> bool:
+        """Whether another generation would end past the job's deadline."""
+        left = self.ctx.deadline - time.monotonic()
+        return left < self.last_generation_s + DEADLINE_MARGIN_S
+
+    def on_generation(self, generation: int, best: float) -> None:
+        self.ctx.progress(
+            len(self.candidates),
+            self.plan.max_evaluations,
+            f"generation {generation} of {self.plan.request.options.max_generations}",
+        )
+
+    def optimise(self) -> OptimizeResult:
+        options = self.plan.request.options
+        result = minimize_design(
+            self.evaluate_batch,
+            self.plan.variables,
+            constraint_names=self.plan.constraint_names,
+            seed=options.seed,
+            max_generations=options.max_generations,
+            population=options.population,
+            tolerance=options.tolerance,
+            should_stop=self.should_stop,
+            on_generation=self.on_generation,
+        )
+        assert len(self.candidates) == result.evaluations  # one record per design, same order
+        best = self.candidates[int(np.flatnonzero(np.all(result.points.x == result.x, axis=1))[0])]
+        return self._result(result, best)
+
+    def _result(self, result: Any, best: _Candidate) -> OptimizeResult:
+        design = dict(best.values)
+        sign = -1.0 if self.maximise else 1.0
+        return OptimizeResult(
+            feasible=result.feasible,
+            optimum=design if result.feasible else None,
+            design=design,
+            objective_kind=self.plan.request.objective.kind,
+            sense="maximise" if self.maximise else "minimise",
+            objective_value=_finite(best.objective),
+            threshold_above_range=best.stability is not None
+            and best.stability.threshold_rpm is None,
+            constraints=self._constraints_out(best),
+            binding_tolerance=BINDING_TOLERANCE,
+            evaluations=result.evaluations,
+            generations=result.generations,
+            history=[_finite(sign * h) for h in result.history],
+            success=result.success,
+            status=result.status,
+            message=self._message(result, best),
+            points=[
+                DesignPoint(
+                    values=[v for _, v in c.values],
+                    objective=_finite(c.objective),
+                    feasible=bool(ok),
+                    error=c.error,
+                )
+                for c, ok in zip(self.candidates, result.points.feasible, strict=True)
+            ],
+            analysis=CandidateAnalysis(afc=best.afc, stability=best.stability),
+        )
+
+    def _constraints_out(self, c: _Candidate) -> list[ConstraintOut]:
+        limits = self.plan.request.constraints
+        out = []
+        for name, value, violation in zip(
+            self.plan.constraint_names, c.constraint_values, c.violations, strict=True
+        ):
+            limit = getattr(limits, name)
+            met = math.isfinite(violation) and violation <= 0.0
+            out.append(
+                ConstraintOut(
+                    name=name,
+                    limit=list(limit) if isinstance(limit, tuple) else limit,
+                    value=value,
+                    violation=_finite(violation),
+                    satisfied=met,
+                    binding=met and violation > -BINDING_TOLERANCE,
+                )
+            )
+        return out
+
+    def _message(self, result: Any, best: _Candidate) -> str:
+        text = result.message
+        if best.stability is not None and best.stability.threshold_rpm is None:
+            text += (
+                f"; threshold above the range: the design is stable up to "
+                f"{self.plan.request.speed.stop_rpm:g} rpm (the value given is that stop)"
+            )
+        return text
+
+
+def _finite(value: float | None) -> float | None:
+    return None if value is None or not math.isfinite(value) else float(value)

@@ -1,0 +1,45 @@
+"""``POST /v1/optimize`` (a job), ``GET`` and ``DELETE /v1/optimize/{job_id}``."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Request, Response
+from starlette.concurrency import run_in_threadpool
+
+from .. import optimization
+from ..deps import EngineDep
+from ..jobs import job_responses, respond_job
+from ..schemas.optimize import OptimizeJob, OptimizeRequest
+
+router = APIRouter(tags=["optimize"])
+KIND = "optimize"
+
+
+@router.post(
+    "/optimize", response_model=OptimizeJob, status_code=202, responses=job_responses(OptimizeJob)
+)
+async def optimize(body: OptimizeRequest, http: Request, engine: EngineDep) -> Response:
+    """Design optimisation as a job: the values of the design variables (support stiffness,
+    damping, mass, clearance, bearing length, viscosity or oil grade) that minimise the peak
+    rotor or support amplitude, or maximise the threshold speed, under constraints (minimum film
+    thickness, maximum eccentricity, no self-excited zone in a speed band), by differential
+    evolution (scipy). Checked up front (422): bounds inside each field's range, the work within
+    the job budget. 202 + Location; ``Prefer: wait=N`` waits up to N s for the result."""
+    engine.check_speeds(body.speed)
+    plan = await run_in_threadpool(optimization.plan, body)  # builds the corner systems
+    job = engine.jobs.submit(KIND, body, plan.run, cost=plan.cost, total=plan.max_evaluations)
+    return await respond_job(http, job, OptimizeJob)
+
+
+@router.get("/optimize/{job_id}", response_model=OptimizeJob, responses=job_responses(OptimizeJob))
+async def optimize_job(job_id: str, http: Request, engine: EngineDep) -> Response:
+    """The optimisation job: status, progress (evaluations done of the most possible) and, once
+    it has succeeded, its result. Honours ``Prefer: wait=N``."""
+    return await respond_job(http, engine.jobs.get(KIND, job_id), OptimizeJob)
+
+
+@router.delete(
+    "/optimize/{job_id}", response_model=OptimizeJob, responses=job_responses(OptimizeJob)
+)
+async def cancel_optimize_job(job_id: str, http: Request, engine: EngineDep) -> Response:
+    """Cancel the optimisation (its running analyses are stopped); status ``cancelled``."""
+    return await respond_job(http, engine.jobs.cancel(KIND, job_id), OptimizeJob)
