@@ -1,32 +1,65 @@
-"""Speed of the calculation core, as ratios against baselines measured in the same run.
+"""Speed of the core and of the service, as ratios against baselines measured in the same run.
 
 Run: ``make bench`` (or ``.venv/bin/python benchmarks/run.py [--quick] [--output FILE]``).
-Prints a Markdown table; with ``--output`` also writes it to a file.
+Prints one Markdown table (with ``--output`` also writes it to a file); each row: what is timed,
+the fast value, the baseline and its value, the ratio baseline / fast (> 1: rjcalc is faster),
+the DESIGN §7 goal and whether it is met.
 
-Each line times one fast method (best of ``--repeat`` runs; these machines are noisy, the best
-run is the least disturbed one) and a baseline that computes the same thing another way in the
-same process:
+Core (in this process; best of ``--repeat`` runs: these machines are noisy, the best run is the
+least disturbed one):
 
 * vertical AFC with stability (exact circular orbits, 2000 speeds) against time integration of
-  the same speeds (a few speeds integrated, cost per speed scaled to 2000: stated in the row);
-* threshold speed (root of the growth rate) against the brute-force alternative: a modal
-  analysis at every speed of a fine grid (2000 speeds) — what a linear-only tool does;
-* horizontal AFC with Hill stability by harmonic balance (400 speeds) against time integration
-  of the same speeds (sampled, scaled as above).
+  the same speeds, and horizontal AFC with Hill stability by harmonic balance (400 speeds)
+  against the same: a few speeds spread over the range are integrated *until the amplitude has
+  settled* (:func:`settled_transient`), the mean cost per speed is scaled to all the speeds.
+  At those speeds the integration's steady amplitude is also compared with the fast method's
+  stable synchronous orbit there (DESIGN §7: agreement to 0.5 %);
+* threshold speed (root of the growth rate) against a modal analysis at every speed of a fine
+  grid (2000 speeds), what a linear-only tool does.
 
-DESIGN.md §7 goals for scale: vertical AFC tens of ms, threshold < 10 ms, horizontal HBM AFC
-about a second.
+Service (real HTTP to ``uvicorn service.main:app`` subprocesses on 127.0.0.1, see ``load.py``):
+
+* a cached AFC request (the same body again) against an uncached one (a new unbalance each
+  time), median and p90 of a bounded number of sequential requests on one connection, on a
+  server without the preset warm-up (it would compete for the CPU) after ``/readyz``;
+* cold start: spawn the server, post a preset's AFC body until the first 200 answer (import +
+  start + first answer; readiness is not required and not waited for), default settings, and
+  once more with ``RJCALC_WARM_PRESETS=false``; baseline: a ``python -c "import numpy, scipy"``
+  process, spawn to exit. Medians of the runs;
+* ``python -c "import rjcalc"``, spawn to exit, against the same baseline.
+
+Bounded: every loop has a count and a time cap. ``--quick`` (one speed integrated per AFC,
+fewer requests and runs) takes well under a minute and is what the smoke test runs.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import platform
+import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
+from load import (
+    AFC_PATH,
+    ROOT,
+    SERVER_ENV,
+    post_json,
+    preset_afc_body,
+    running_server,
+    spawn_server,
+    with_unbalance,
+)
 
 from rjcalc.circular import vertical_afc
 from rjcalc.hbm import hbm_afc
@@ -35,113 +68,442 @@ from rjcalc.presets import get_preset
 from rjcalc.stability import stability_map, threshold_speed
 from rjcalc.transient import simulate
 
-TRANSIENT_REVOLUTIONS = 200  # per speed: enough for the unbalance response to settle
+# --- the baseline time integration --------------------------------------------------------------
+
+CHUNK_REVOLUTIONS = 100  # integrated per step of the settling loop
+STEADY_REVOLUTIONS = 20  # analysed window at the end of each chunk
+#: Settled when the steady amplitude changes by less than this between chunks: 50x below the
+#: 0.5 % agreement goal, so the baseline's own error cannot decide the comparison. (200
+#: revolutions from rest leave the lightly damped paper-interpreted rotor 10-60 % off.)
+SETTLE_RTOL = 1e-4
+MAX_CHUNKS = 20  # 2000 revolutions at most per speed
+SETTLE_TIME_CAP_S = 90.0  # wall time at most per speed
+AGREEMENT_GOAL = 5e-3  # DESIGN §7: fast methods agree with time integration to 0.5 %
+SAME_SPEED_RTOL = 1e-12  # branch points at "the same" speed (coexisting orbits)
+
+# --- goals (DESIGN §7), as numbers ---------------------------------------------------------------
+
+VERTICAL_AFC_GOAL_S = 0.1  # "tens of milliseconds"
+THRESHOLD_GOAL_S = 0.01  # "under 10 ms"
+HBM_AFC_GOAL_S = 1.5  # "about a second"
+COLD_START_GOAL_S = 2.0  # "a cold service (start + first answer) in under 2 s"
+
+# --- service measurements -----------------------------------------------------------------------
+
+SERVICE_PRESET = "paper-interpreted"  # vertical: method auto answers by exact orbits, 400 speeds
+SERVICE_TIME_CAP_S = 60.0  # per series of requests
+COLD_START_TIMEOUT_S = 60.0
+COLD_POLL_S = 0.01
+BASELINE_IMPORT = "import numpy, scipy"
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Plan:
+    """How much to measure: ``--quick`` or a full run."""
+
+    repeat: int  # runs per fast core method (best kept)
+    samples: int  # speeds integrated per AFC row
+    cached_requests: int
+    uncached_requests: int
+    cold_runs: int
+    import_runs: int
+
+
+QUICK = Plan(repeat=1, samples=1, cached_requests=20, uncached_requests=8, cold_runs=1,
+             import_runs=3)  # fmt: skip
+FULL = Plan(repeat=5, samples=4, cached_requests=100, uncached_requests=40, cold_runs=3,
+            import_runs=7)  # fmt: skip
 
 
 @dataclass(frozen=True)
 class Row:
-    task: str
+    """One line of the table; times in seconds."""
+
+    what: str
     fast_s: float
     baseline: str
     baseline_s: float
-    goal: str
+    goal: str = "-"
+    goal_s: float | None = None  # met when fast_s is below it
+    fast_text: str | None = None  # default: fast_s formatted
+    baseline_text: str | None = None
+    agreement: str = "-"
 
     @property
     def ratio(self) -> float:
         return self.baseline_s / self.fast_s
 
+    @property
+    def met(self) -> str:
+        if self.goal_s is None:
+            return "-"
+        return "met" if self.fast_s < self.goal_s else "missed"
 
-def best_time(fn: Callable[[], object], repeat: int) -> float:
-    """Smallest wall time of ``repeat`` calls [s]."""
+
+def duration(seconds: float) -> str:
+    """``seconds`` in a readable unit (us, ms, s)."""
+    if seconds < 1e-3:
+        return f"{1e6 * seconds:.0f} us"
+    if seconds < 1.0:
+        return f"{1e3 * seconds:.1f} ms"
+    return f"{seconds:,.2f} s"
+
+
+def best_time(fn: Callable[[], T], repeat: int) -> tuple[float, T]:
+    """Smallest wall time of ``repeat`` calls [s], and the last call's result."""
     best = float("inf")
-    for _ in range(repeat):
+    for _ in range(max(1, repeat)):
         t0 = time.perf_counter()
-        fn()
+        result = fn()
         best = min(best, time.perf_counter() - t0)
-    return best
+    return best, result
 
 
-def transient_per_speed(system, speeds: np.ndarray, samples: int) -> float:
-    """Mean wall time of one transient run [s] over ``samples`` speeds spread over ``speeds``."""
-    picks = speeds[np.linspace(0, speeds.size - 1, samples).astype(int)]
+def ratio_text(ratio: float) -> str:
+    if ratio >= 100:
+        return f"{ratio:,.0f}x"
+    return f"{ratio:.1f}x" if ratio >= 1 else f"{ratio:.2f}x"
+
+
+# --- core rows ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Settled:
+    """A transient run continued chunk by chunk until its steady amplitude settled."""
+
+    rotor_amplitude: float
+    regime: str
+    revolutions: int
+    settled: bool
+    seconds: float
+
+
+def settled_transient(system, omega: float) -> Settled:
+    """Time integration at ``omega`` [rad/s] from the default start, continued by chunks of
+    :data:`CHUNK_REVOLUTIONS` (each chunk starts from the previous one's final state and time)
+    until the steady rotor amplitude changes by less than :data:`SETTLE_RTOL` between chunks,
+    at most :data:`MAX_CHUNKS` chunks or :data:`SETTLE_TIME_CAP_S`."""
     t0 = time.perf_counter()
+    run = simulate(
+        system, omega, revolutions=CHUNK_REVOLUTIONS, steady_revolutions=STEADY_REVOLUTIONS
+    )
+    settled = False
+    chunks = 1
+    while chunks < MAX_CHUNKS and run.status == 0 and time.perf_counter() - t0 < SETTLE_TIME_CAP_S:
+        previous = run.rotor_amplitude
+        run = simulate(
+            system,
+            omega,
+            revolutions=CHUNK_REVOLUTIONS,
+            steady_revolutions=STEADY_REVOLUTIONS,
+            initial_state=run.final_state,
+            start_time=run.final_time,
+        )
+        chunks += 1
+        if abs(run.rotor_amplitude - previous) < SETTLE_RTOL * abs(run.rotor_amplitude):
+            settled = True
+            break
+    seconds = time.perf_counter() - t0
+    return Settled(run.rotor_amplitude, run.regime, chunks * CHUNK_REVOLUTIONS, settled, seconds)
+
+
+def stable_synchronous(afc) -> tuple[np.ndarray, np.ndarray]:
+    """Speeds [rad/s] and rotor amplitudes [m] of every stable synchronous orbit of ``afc``."""
+    sync = [b for b in afc.branches if b.kind == "synchronous"]
+    if not sync:
+        return np.empty(0), np.empty(0)
+    speeds = np.concatenate([b.speeds[b.stable] for b in sync])
+    amplitudes = np.concatenate([b.rotor_amplitude[b.stable] for b in sync])
+    return speeds, amplitudes
+
+
+def sample_speeds(speeds: np.ndarray, candidates: np.ndarray, count: int) -> np.ndarray:
+    """``count`` speeds of ``candidates`` nearest to the midpoints of ``count`` equal parts of
+    the range of ``speeds`` (branch points, so the fast method's value there is exact)."""
+    edges = np.linspace(speeds[0], speeds[-1], count + 1)
+    targets = 0.5 * (edges[:-1] + edges[1:])
+    return np.unique([candidates[np.argmin(np.abs(candidates - t))] for t in targets])
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Time integration at sampled speeds against the fast method's stable orbits there."""
+
+    per_speed_s: float  # mean wall time of one settled integration
+    revolutions: list[int]
+    deviations: list[float]  # |transient - fast| / fast, at the speeds compared
+    skipped: list[str]  # speeds not compared, with the reason
+
+    def text(self) -> str:
+        sampled = len(self.deviations) + len(self.skipped)
+        if not self.deviations:
+            return f"none compared of {sampled}: " + "; ".join(self.skipped)
+        worst = max(self.deviations)
+        verdict = "met" if worst <= AGREEMENT_GOAL else "missed"
+        text = f"{worst:.1e} max at {len(self.deviations)}/{sampled} speeds: {verdict}"
+        return text + ("; not compared: " + "; ".join(self.skipped) if self.skipped else "")
+
+
+def compare_with_transient(system, afc, speeds: np.ndarray, count: int) -> Comparison:
+    """Settled integrations at ``count`` stable synchronous speeds of ``afc`` (module docstring);
+    where orbits coexist, the one nearest the integration's amplitude is compared."""
+    candidates, amplitudes = stable_synchronous(afc)
+    picks = sample_speeds(speeds, candidates, count) if candidates.size else speeds[[-1]]
+    times, revolutions, deviations, skipped = [], [], [], []
     for omega in picks:
-        simulate(system, float(omega), revolutions=TRANSIENT_REVOLUTIONS)
-    return (time.perf_counter() - t0) / samples
+        run = settled_transient(system, float(omega))
+        times.append(run.seconds)
+        revolutions.append(run.revolutions)
+        rpm = omega * 60 / (2 * np.pi)
+        here = amplitudes[np.isclose(candidates, omega, rtol=SAME_SPEED_RTOL)]
+        if not run.settled or run.regime != "synchronous" or here.size == 0:
+            skipped.append(f"{rpm:.0f} rpm {run.regime}, settled={run.settled}")
+            continue
+        fast = here[np.argmin(np.abs(here - run.rotor_amplitude))]
+        deviations.append(abs(run.rotor_amplitude - fast) / fast)
+    return Comparison(float(np.mean(times)), revolutions, deviations, skipped)
 
 
-def afc_row(
-    method,
-    label: str,
-    preset: str,
-    rpm: tuple[float, float, int],
-    goal: str,
-    repeat: int,
-    samples: int,
-) -> Row:
-    """An AFC method over ``rpm = (start, stop, points)`` against transient runs of its speeds."""
+def afc_row(method, label: str, preset: str, rpm: tuple[float, float, int], goal: str,
+            goal_s: float, plan: Plan) -> Row:  # fmt: skip
+    """An AFC method over ``rpm = (start, stop, points)`` against settled time integrations."""
     system = get_preset(preset).system
     speeds = rpm_to_rad_s(np.linspace(*rpm))
-    fast = best_time(lambda: method(system, speeds), repeat)
-    per_speed = transient_per_speed(system, speeds, samples)
+    fast, afc = best_time(lambda: method(system, speeds), plan.repeat)
+    comparison = compare_with_transient(system, afc, speeds, plan.samples)
+    revs = "/".join(map(str, comparison.revolutions))
+    timed = len(comparison.revolutions)
     return Row(
         f"{label}, {speeds.size} speeds ({preset})",
         fast,
-        f"transient, {TRANSIENT_REVOLUTIONS} rev/speed ({samples} timed, x{speeds.size})",
-        per_speed * speeds.size,
+        f"time integration until settled ({revs} rev), {timed} speed{'s' * (timed > 1)} timed, "
+        f"x{speeds.size}",
+        comparison.per_speed_s * speeds.size,
         goal,
+        goal_s,
+        agreement=comparison.text(),
     )
 
 
-def threshold_row(repeat: int) -> Row:
+def threshold_row(plan: Plan) -> Row:
     system = get_preset("lund-rigid-rotor").system
     lo, hi = rpm_to_rad_s(500.0), rpm_to_rad_s(20000.0)
     grid = np.linspace(lo, hi, 2000)
-    fast = best_time(lambda: threshold_speed(system, lo, hi), repeat)
-    baseline = best_time(lambda: stability_map(system, grid), repeat)
+    fast, _ = best_time(lambda: threshold_speed(system, lo, hi), plan.repeat)
+    baseline, _ = best_time(lambda: stability_map(system, grid), plan.repeat)
     return Row(
         "threshold speed, root of the growth rate (lund-rigid-rotor)",
         fast,
         "modal analysis at 2000 speeds (same core)",
         baseline,
         "< 10 ms",
+        THRESHOLD_GOAL_S,
     )
 
 
+def core_rows(plan: Plan) -> list[Row]:
+    return [
+        afc_row(vertical_afc, "vertical AFC + stability, exact circular", "paper-interpreted",
+                (100.0, 20000.0, 2000), "tens of ms (< 0.1 s)", VERTICAL_AFC_GOAL_S, plan),
+        threshold_row(plan),
+        afc_row(hbm_afc, "horizontal AFC + Hill stability, HBM",
+                "jeffcott-flexible-damped-supports", (500.0, 15000.0, 400),
+                "about 1 s (< 1.5 s)", HBM_AFC_GOAL_S, plan),
+    ]  # fmt: skip
+
+
+# --- service rows -------------------------------------------------------------------------------
+
+
+def latencies(server, bodies: Callable[[int], dict], count: int, expect: str) -> list[float]:
+    """Wall times [s] of ``count`` sequential AFC requests (at most SERVICE_TIME_CAP_S), each
+    checked: 200 and ``X-Cache: expect``."""
+    conn = server.connection()
+    times: list[float] = []
+    deadline = time.monotonic() + SERVICE_TIME_CAP_S
+    try:
+        for i in range(count):
+            if time.monotonic() > deadline:
+                break
+            status, cache, seconds = post_json(conn, AFC_PATH, bodies(i))
+            if status != 200 or cache != expect:
+                raise RuntimeError(f"AFC request {i} answered {status}, X-Cache {cache}")
+            times.append(seconds)
+    finally:
+        conn.close()
+    return times
+
+
+def p90(values: list[float]) -> float:
+    return float(np.percentile(values, 90))
+
+
+def cache_row(plan: Plan, workdir: Path) -> tuple[Row, dict]:
+    """Cached vs uncached AFC over HTTP; also returns the preset body (for the cold start)."""
+    with running_server({"RJCALC_WARM_PRESETS": "false"}, workdir / "cache.log") as server:
+        body = preset_afc_body(server, SERVICE_PRESET)
+        latencies(server, lambda i: body, 1, "miss")  # computes it; the workers are warm after
+        cached = latencies(server, lambda i: body, plan.cached_requests, "hit")
+        fresh = latencies(
+            server, lambda i: with_unbalance(body, 1 + (i + 1) * 1e-6), plan.uncached_requests,
+            "miss",
+        )  # fmt: skip
+    row = Row(
+        f"service: cached AFC request, {len(cached)} sequential ({SERVICE_PRESET}, "
+        f"{body['speed']['points']} speeds, HTTP)",
+        statistics.median(cached),
+        f"uncached (new unbalance each), {len(fresh)} sequential",
+        statistics.median(fresh),
+        fast_text=f"median {duration(statistics.median(cached))}, p90 {duration(p90(cached))}",
+        baseline_text=f"median {duration(statistics.median(fresh))}, p90 {duration(p90(fresh))}",
+    )
+    return row, body
+
+
+@dataclass(frozen=True)
+class ColdStart:
+    seconds: float
+    cache: str | None  # X-Cache of the first answer
+
+
+def cold_start(body: dict, settings: dict[str, str], log_path: Path) -> ColdStart:
+    """Spawn to the first 200 answer of ``POST /v1/afc body`` (the server is then stopped)."""
+    t0 = time.perf_counter()
+    server = spawn_server(settings, log_path)
+    try:
+        while time.perf_counter() - t0 < COLD_START_TIMEOUT_S:
+            if server.process.poll() is not None:
+                code = server.process.poll()
+                raise RuntimeError(f"the server exited ({code}); its log:\n{server.log_tail()}")
+            try:
+                conn = server.connection(COLD_START_TIMEOUT_S)
+                status, cache, _ = post_json(conn, AFC_PATH, body)
+                conn.close()
+            except OSError:  # not listening yet
+                time.sleep(COLD_POLL_S)
+                continue
+            if status == 200:
+                return ColdStart(time.perf_counter() - t0, cache)
+            time.sleep(COLD_POLL_S)  # e.g. 503 while starting: keep asking
+        raise RuntimeError(f"no 200 answer within {COLD_START_TIMEOUT_S:g} s of the start")
+    finally:
+        server.stop()
+
+
+def process_time(code: str) -> float:
+    """Spawn to exit of ``python -c code`` [s] (same interpreter, same environment)."""
+    env = {**os.environ, **SERVER_ENV}
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, check=True, timeout=60)
+    return time.perf_counter() - t0
+
+
+def median_of(fn: Callable[[], float], runs: int) -> float:
+    return statistics.median(fn() for _ in range(runs))
+
+
+def start_rows(plan: Plan, body: dict, workdir: Path) -> list[Row]:
+    """Cold starts and ``import rjcalc`` against a numpy + scipy import, spawn to exit."""
+    baseline = median_of(lambda: process_time(BASELINE_IMPORT), plan.import_runs)
+    baseline_label = f'python -c "{BASELINE_IMPORT}", median of {plan.import_runs}'
+    rows = []
+    for label, settings in (("defaults", {}), ("warm-up off", {"RJCALC_WARM_PRESETS": "false"})):
+        runs = [cold_start(body, settings, workdir / "cold.log") for _ in range(plan.cold_runs)]
+        seconds = statistics.median(r.seconds for r in runs)
+        caches = ",".join(sorted({str(r.cache) for r in runs}))
+        rows.append(
+            Row(
+                f"service cold start, {label}: spawn to first AFC answer ({SERVICE_PRESET} "
+                f"preset body; X-Cache {caches}), median of {plan.cold_runs}",
+                seconds,
+                baseline_label,
+                baseline,
+                "< 2 s",
+                COLD_START_GOAL_S,
+            )
+        )
+    rjcalc = median_of(lambda: process_time("import rjcalc"), plan.import_runs)
+    rows.append(
+        Row(
+            f'python -c "import rjcalc", median of {plan.import_runs}',
+            rjcalc,
+            baseline_label,
+            baseline,
+            "- (part of the cold start)",
+        )  # fmt: skip
+    )
+    return rows
+
+
+# --- the table ----------------------------------------------------------------------------------
+
+HEADER = (
+    "| what | rjcalc | baseline | baseline value | ratio (baseline / rjcalc) | goal (DESIGN §7) "
+    "| met | agreement with time integration (goal <= 0.5 %) |"
+)
+
+
 def table(rows: list[Row]) -> str:
-    lines = [
-        "| task | rjcalc [s] | goal | baseline | baseline [s] | speed-up |",
-        "|---|---:|---|---|---:|---:|",
-    ]
+    lines = [HEADER, "|---|---:|---|---:|---:|---|---|---|"]
     for r in rows:
+        fast = r.fast_text or duration(r.fast_s)
+        base = r.baseline_text or duration(r.baseline_s)
         lines.append(
-            f"| {r.task} | {r.fast_s:.4f} | {r.goal} | {r.baseline} | {r.baseline_s:.3f} "
-            f"| {r.ratio:,.0f}x |"
+            f"| {r.what} | {fast} | {r.baseline} | {base} | {ratio_text(r.ratio)} | {r.goal} "
+            f"| {r.met} | {r.agreement} |"
         )
     return "\n".join(lines)
 
 
+def machine() -> str:
+    """Where and when: cores, CPU model, load average, Python, BLAS threads, commit."""
+    cpu = next(
+        (
+            line.split(":", 1)[1].strip()
+            for line in Path("/proc/cpuinfo").read_text().splitlines()
+            if line.startswith("model name")
+        ),
+        platform.processor() or "unknown CPU",
+    )
+    load = " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.strip()
+    return (
+        f"{datetime.now(UTC):%Y-%m-%d %H:%M} UTC, {os.cpu_count()} cores ({cpu}), load average "
+        f"{load}, Python {platform.python_version()}, OPENBLAS_NUM_THREADS="
+        f"{os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, commit {commit or '?'}"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="1 repeat, 2 transient samples")
-    parser.add_argument("--repeat", type=int, default=5, help="runs per fast method (best kept)")
+    parser.add_argument("--quick", action="store_true", help="the smoke-test size (< 1 min)")
+    parser.add_argument("--repeat", type=int, help="runs per fast core method (best kept)")
     parser.add_argument("--output", help="also write the Markdown table to this file")
     args = parser.parse_args(argv)
-    repeat = 1 if args.quick else args.repeat
-    samples = 2 if args.quick else 4
-    rows = [
-        afc_row(vertical_afc, "vertical AFC + stability, exact circular", "paper-interpreted",
-                (100.0, 20000.0, 2000), "tens of ms", repeat, samples),
-        threshold_row(repeat),
-        afc_row(hbm_afc, "horizontal AFC + Hill stability, HBM",
-                "jeffcott-flexible-damped-supports", (500.0, 15000.0, 400), "about 1 s", repeat,
-                samples),
-    ]  # fmt: skip
-    text = table(rows)
+    if "OPENBLAS_NUM_THREADS" not in os.environ:  # as `make bench` runs it: one BLAS thread
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+        os.execve(sys.executable, [sys.executable, *sys.argv], env)
+    plan = QUICK if args.quick else FULL
+    if args.repeat:
+        plan = replace(plan, repeat=args.repeat)
+    started = machine()
+    rows = core_rows(plan)
+    with tempfile.TemporaryDirectory(prefix="rjcalc-bench-") as tmp:
+        row, body = cache_row(plan, Path(tmp))
+        rows += [row, *start_rows(plan, body, Path(tmp))]
+    ratios = [r.ratio for r in rows]
+    if not all(math.isfinite(x) and x > 0 for x in ratios):
+        raise RuntimeError(f"a ratio is not finite and positive: {ratios}")
+    text = f"Started {started}.\n\n{table(rows)}\n\nEnded with load average " + " ".join(
+        Path("/proc/loadavg").read_text().split()[:3]
+    )
     print(text)
     if args.output:
-        with open(args.output, "w", encoding="utf-8") as fh:
-            fh.write(text + "\n")
+        Path(args.output).write_text(text + "\n", encoding="utf-8")
     return 0
 
 
