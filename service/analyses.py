@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -41,7 +42,8 @@ LONG_BEARING_MIN_L_OVER_D = 2.0
 
 @dataclass(frozen=True)
 class Job:
-    """One warm-up computation: ``engine.result(analysis, request, compute)``."""
+    """One warm-up computation: ``engine.result(analysis, request, compute)`` (``compute`` a
+    picklable task for the worker pool)."""
 
     name: str
     analysis: str
@@ -422,8 +424,8 @@ def preset_jobs() -> list[Job]:
         stab = StabilityRequest(system=detail.system, speed=detail.speed)
         afc = AfcRequest(system=detail.system, speed=detail.speed)
         stability_jobs.append(
-            Job(f"{name}/stability", "stability", stab, lambda r=stab: run_stability(r))
+            Job(f"{name}/stability", "stability", stab, partial(run_stability, stab))
         )
-        afc_jobs.append(Job(f"{name}/afc", "afc", afc, lambda r=afc: run_afc(r)))
+        afc_jobs.append(Job(f"{name}/afc", "afc", afc, partial(run_afc, afc)))
     jobs = stability_jobs + afc_jobs  # the cheap ones first
     return jobs

@@ -10,28 +10,37 @@ analysis name, the work the request would take and a function that computes the 
 3. answers 304 when ``If-None-Match`` holds this representation's ETag (the ETag hashes the
    canonical request and the model version, so it is known without computing),
 4. looks the result up in the LRU cache, computing it once (concurrent identical requests wait
-   for the same computation) under the heavy-computation semaphore,
+   for the same computation) in a worker process (:mod:`service.workers`) under the
+   heavy-computation semaphore, within ``settings.time_limit_s`` (past it: 504, work stopped),
 5. renders it, with headers ``ETag``, ``X-Cache: hit|miss`` and ``Vary: Accept``.
+
+A computation is a picklable task without arguments (``functools.partial(analyses.run_afc,
+body)``); only views of other cached results (``/v1/zones``) compute in the server's process.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import threading
 import time
 from collections.abc import Callable
-from typing import TypeVar
+from concurrent.futures import Future
+from typing import TYPE_CHECKING, TypeVar
 
 from fastapi import Request, Response
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 
-from . import render
+from . import render, workers
 from .cache import ResultCache, canonical_key, etag
 from .config import Settings
-from .errors import LimitExceeded, error_response
+from .errors import LimitExceeded, WorkCancelled, error_response
 from .metrics import Metrics
 from .schemas.common import OutModel, SpeedRange
+
+if TYPE_CHECKING:
+    from .jobs import JobStore
 
 logger = logging.getLogger("service.engine")
 M = TypeVar("M", bound=OutModel)
@@ -87,14 +96,47 @@ def negotiate(accept: str | None, offered: tuple[str, ...]) -> str | None:
     return media if q > 0 else None
 
 
+class Watch:
+    """The worker tasks started on behalf of one job: :meth:`cancel` stops them all (queued
+    ones are dropped, running ones have their worker process ended)."""
+
+    def __init__(self) -> None:
+        self.cancelled = threading.Event()
+        self._futures: set[Future[object]] = set()
+        self._lock = threading.Lock()
+
+    def track(self, future: Future[object]) -> None:
+        with self._lock:
+            if self.cancelled.is_set():
+                future.cancel()
+                return
+            self._futures.add(future)
+        future.add_done_callback(self._forget)
+
+    def _forget(self, future: Future[object]) -> None:
+        with self._lock:
+            self._futures.discard(future)
+
+    def cancel(self) -> None:
+        with self._lock:
+            self.cancelled.set()
+            futures = list(self._futures)
+        for future in futures:
+            future.cancel()
+
+
 class Engine:
-    """Limits, cache, metrics and readiness of one app instance."""
+    """Limits, cache, worker pool, jobs, metrics and readiness of one app instance."""
 
     def __init__(self, settings: Settings, metrics: Metrics) -> None:
+        from .jobs import JobStore  # jobs builds on the engine
+
         self.settings = settings
         self.metrics = metrics
         self.cache: ResultCache[OutModel] = ResultCache(settings.cache_size)
         self.heavy = threading.BoundedSemaphore(settings.heavy_concurrency)
+        self.workers = workers.shared(settings.workers)
+        self.jobs: JobStore = JobStore(self)
         self.ready = threading.Event()
         self.warm_failures: list[str] = []
 
@@ -130,19 +172,49 @@ class Engine:
 
     # --- computing ------------------------------------------------------------------------
 
-    def result(self, analysis: str, request: BaseModel, compute: Callable[[], M]) -> tuple[M, bool]:
-        """``(response model, cache hit)`` for a validated request."""
-        key = canonical_key(analysis, request)
-        value, hit = self.cache.get_or_compute(key, lambda: self._run(analysis, compute))
-        self.metrics.cache.labels(result="hit" if hit else "miss").inc()
-        return value, hit  # type: ignore[return-value]
+    def result(
+        self,
+        analysis: str,
+        request: BaseModel,
+        compute: Callable[[], M],
+        *,
+        local: bool = False,
+        watch: Watch | None = None,
+    ) -> tuple[M, bool]:
+        """``(response model, cache hit)`` for a validated request.
 
-    def _run(self, analysis: str, compute: Callable[[], M]) -> M:
-        with self.heavy:
+        ``compute`` runs in a worker process (a picklable task), or here when ``local`` (a view
+        of other cached results). ``watch``: the job this work is for (:class:`Watch`); without
+        one the computation takes a slot of the heavy-computation semaphore. A computation
+        this caller shared but did not cancel itself (another job's) is computed again.
+        """
+        key = canonical_key(analysis, request)
+        while True:
+            try:
+                value, hit = self.cache.get_or_compute(
+                    key, lambda: self._run(analysis, compute, local, watch)
+                )
+            except WorkCancelled:
+                if watch is not None and watch.cancelled.is_set():
+                    raise
+                continue
+            self.metrics.cache.labels(result="hit" if hit else "miss").inc()
+            return value, hit  # type: ignore[return-value]
+
+    def _run(self, analysis: str, compute: Callable[[], M], local: bool, watch: Watch | None) -> M:
+        if local:
+            return compute()
+        slot = self.heavy if watch is None else contextlib.nullcontext()  # a job bounds its own
+        with slot:
             self.metrics.heavy_running.inc()
             started = time.perf_counter()
             try:
-                return compute()
+                future = self.workers.submit(compute, self.settings.time_limit_s)
+                if watch is not None:
+                    watch.track(future)
+                return workers.wait(
+                    future, self.settings.time_limit_s, f"the {analysis} computation"
+                )
             finally:
                 self.metrics.compute.labels(analysis=analysis).observe(
                     time.perf_counter() - started
@@ -158,8 +230,10 @@ class Engine:
         *,
         cost: float,
         curve: bool = True,
+        local: bool = False,
     ) -> Response:
-        """Serve one analysis request (module docstring, steps 1–5)."""
+        """Serve one analysis request (module docstring, steps 1–5); ``local``: ``compute`` is
+        a view of other cached results, computed here (:meth:`result`)."""
         offered = CURVE_MEDIA if curve else (JSON,)
         media = negotiate(http.headers.get("accept"), offered)
         if media is None:
@@ -182,7 +256,7 @@ class Engine:
         if tag in client_tags or "*" in client_tags:
             headers["X-Cache"] = "hit" if key in self.cache else "miss"
             return Response(status_code=304, headers=headers)
-        value, hit = self.result(analysis, request, compute)
+        value, hit = self.result(analysis, request, compute, local=local)
         headers["X-Cache"] = "hit" if hit else "miss"
         if media == JSON:
             return JSONResponse(value.model_dump(mode="json"), headers=headers)

@@ -8,6 +8,8 @@ Every error body has the same shape, FastAPI's own: ``{"detail": [{"loc", "msg",
 * core :class:`~rjcalc.InputError` -> 422 naming the field (core names mapped to API paths)
 * core :class:`~rjcalc.ConvergenceError`, :class:`~rjcalc.ContactError`, any other
   :class:`~rjcalc.RjcalcError` -> 422 with its ``type`` (nothing was computed)
+* a computation past its wall-clock limit -> 504 (``deadline_exceeded``; the work was stopped)
+* all kept jobs still running        -> 503 with ``Retry-After`` (``busy``)
 * anything else is a bug: :class:`service.logging.RequestContextMiddleware` logs it with the
   request id and its traceback and answers :func:`internal_error` (500, no internals). Tests show
   that no route produces it.
@@ -16,6 +18,7 @@ Every error body has the same shape, FastAPI's own: ``{"detail": [{"loc", "msg",
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -43,6 +46,14 @@ _API_NAMES = {
 }
 _SYSTEM_PARTS = ("rotor", "bearing", "oil", "support", "orientation")
 
+#: OpenAPI entry of the analysis routes for a computation stopped at its time limit.
+DEADLINE_RESPONSES: dict[int | str, dict[str, object]] = {
+    504: {
+        "description": "The computation ran past the time limit (RJCALC_TIME_LIMIT_S) and was "
+        "stopped; error type deadline_exceeded"
+    }
+}
+
 
 class LimitExceeded(Exception):
     """A request within the physical bounds but beyond this service's configured limits."""
@@ -61,6 +72,37 @@ class NotFound(Exception):
         super().__init__(message)
         self.loc = loc
         self.message = message
+
+
+class DeadlineExceeded(Exception):
+    """A computation ran past its wall-clock limit and was stopped (its worker ended)."""
+
+    def __init__(self, limit_s: float, what: str) -> None:
+        self.limit_s = limit_s
+        self.what = what
+        self.message = (
+            f"{what} ran past this service's time limit of {limit_s:g} s and was stopped: ask "
+            "for fewer speeds, fewer revolutions or a cheaper method, or split the work into a "
+            "sweep job (POST /v1/sweep), which computes its points in parallel"
+        )
+        super().__init__(self.message)
+
+    def __reduce__(self) -> tuple[type, tuple[float, str]]:
+        return type(self), (self.limit_s, self.what)
+
+
+class WorkCancelled(Exception):
+    """A computation was cancelled before it finished (its job was cancelled or ran out of
+    time); callers that did not ask for the cancellation retry it."""
+
+
+class ServiceBusy(Exception):
+    """Every slot of a bounded resource is taken by unfinished work: 503 with Retry-After."""
+
+    def __init__(self, message: str, retry_after_s: int) -> None:
+        super().__init__(message)
+        self.message = message
+        self.retry_after_s = retry_after_s
 
 
 def api_location(core_field: str) -> list[str]:
@@ -95,27 +137,6 @@ def _validation(request: Request, exc: Exception) -> JSONResponse:
     return error_response(request, 400 if malformed else 422, errors)
 
 
-def _limit(request: Request, exc: Exception) -> JSONResponse:
-    assert isinstance(exc, LimitExceeded)
-    return error_response(
-        request, 422, [{"loc": list(exc.loc), "msg": exc.message, "type": exc.kind}]
-    )
-
-
-def _not_found(request: Request, exc: Exception) -> JSONResponse:
-    assert isinstance(exc, NotFound)
-    return error_response(
-        request, 404, [{"loc": list(exc.loc), "msg": exc.message, "type": "not_found"}]
-    )
-
-
-def _core_input(request: Request, exc: Exception) -> JSONResponse:
-    assert isinstance(exc, InputError)
-    loc = api_location(exc.field)
-    msg = f"`{'.'.join(loc[1:])}`: {exc.message}"
-    return error_response(request, 422, [{"loc": loc, "msg": msg, "type": "input_error"}])
-
-
 _CORE_TYPES: tuple[tuple[type[RjcalcError], str], ...] = (
     (ConvergenceError, "convergence_error"),
     (ContactError, "contact_error"),
@@ -123,12 +144,52 @@ _CORE_TYPES: tuple[tuple[type[RjcalcError], str], ...] = (
 )
 
 
+def error_detail(exc: BaseException) -> dict[str, object] | None:
+    """``{"loc", "msg", "type"}`` of a deliberate error (service limit, time limit, core
+    error), as the HTTP answers and the jobs report it; None for anything else (a bug)."""
+    if isinstance(exc, LimitExceeded):
+        return {"loc": list(exc.loc), "msg": exc.message, "type": exc.kind}
+    if isinstance(exc, NotFound):
+        return {"loc": list(exc.loc), "msg": exc.message, "type": "not_found"}
+    if isinstance(exc, DeadlineExceeded):
+        return {"loc": ["body"], "msg": exc.message, "type": "deadline_exceeded"}
+    if isinstance(exc, InputError):
+        loc = api_location(exc.field)
+        return {"loc": loc, "msg": f"`{'.'.join(loc[1:])}`: {exc.message}", "type": "input_error"}
+    if isinstance(exc, RjcalcError):
+        kind = next(name for cls, name in _CORE_TYPES if isinstance(exc, cls))
+        return {"loc": ["body"], "msg": str(exc), "type": kind}
+    return None
+
+
+def _answer(status: int) -> Callable[[Request, Exception], JSONResponse]:
+    """The handler answering ``status`` with :func:`error_detail` of the exception."""
+
+    def handler(request: Request, exc: Exception) -> JSONResponse:
+        detail = error_detail(exc)
+        assert detail is not None
+        return error_response(request, status, [detail])
+
+    return handler
+
+
 def _core_failure(request: Request, exc: Exception) -> JSONResponse:
-    kind = next(name for cls, name in _CORE_TYPES if isinstance(exc, cls))
+    detail = error_detail(exc)
+    assert detail is not None
     logger.info(
-        "computation refused (%s): %s", kind, exc, extra={"request_id": request_id(request)}
+        "computation refused (%s): %s",
+        detail["type"],
+        exc,
+        extra={"request_id": request_id(request)},
     )
-    return error_response(request, 422, [{"loc": ["body"], "msg": str(exc), "type": kind}])
+    return error_response(request, 422, [detail])
+
+
+def _busy(request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, ServiceBusy)
+    response = error_response(request, 503, [{"loc": [], "msg": exc.message, "type": "busy"}])
+    response.headers["Retry-After"] = str(exc.retry_after_s)
+    return response
 
 
 def internal_error(request_id_value: str | None) -> JSONResponse:
@@ -147,8 +208,10 @@ def internal_error(request_id_value: str | None) -> JSONResponse:
 def install(app: FastAPI) -> None:
     """Register the handlers on ``app`` (most specific first)."""
     app.add_exception_handler(RequestValidationError, _validation)
-    app.add_exception_handler(LimitExceeded, _limit)
-    app.add_exception_handler(NotFound, _not_found)
-    app.add_exception_handler(InputError, _core_input)
+    app.add_exception_handler(LimitExceeded, _answer(422))
+    app.add_exception_handler(NotFound, _answer(404))
+    app.add_exception_handler(DeadlineExceeded, _answer(504))
+    app.add_exception_handler(ServiceBusy, _busy)
+    app.add_exception_handler(InputError, _answer(422))
     app.add_exception_handler(RjcalcError, _core_failure)
     # any other exception is caught by service.logging.RequestContextMiddleware -> internal_error

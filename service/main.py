@@ -1,8 +1,9 @@
 """The ASGI application: ``service.main:app``; :func:`create_app` builds a fresh one.
 
 Only assembly happens here: settings, logging, the request middleware, the error map, the
-routers (``/v1`` for analyses and catalogues, health at the root, offline ``/docs``), and the
-background warm-up of the presets that ``/readyz`` waits for.
+routers (``/v1`` for analyses and catalogues, health at the root, offline ``/docs``), the
+background warm-up of the presets that ``/readyz`` waits for, and the app's hold on the worker
+pool (its workers end when the last app of the process shuts down).
 """
 
 from __future__ import annotations
@@ -42,9 +43,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        engine.workers.acquire()
         worker = warmup.start(engine)
         yield
         worker.stop()
+        engine.jobs.shutdown()
+        engine.workers.release()
 
     app = FastAPI(
         title="rjcalc",

@@ -2,35 +2,39 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 from fastapi import APIRouter, Request, Response
 
 from .. import analyses
 from ..deps import EngineDep
+from ..errors import DEADLINE_RESPONSES
 from ..schemas.afc import AfcRequest, AfcResponse, ZonesResponse
 from .curves import CURVE_RESPONSES, JSON_RESPONSES
 
 router = APIRouter(tags=["afc"])
 
 
-@router.post("/afc", response_model=AfcResponse, responses=CURVE_RESPONSES)
+@router.post("/afc", response_model=AfcResponse, responses=CURVE_RESPONSES | DEADLINE_RESPONSES)
 def afc(body: AfcRequest, http: Request, engine: EngineDep) -> Response:
     """Amplitude–frequency characteristic: every branch found (synchronous, whirl) with its
     stability, the events (hopf, fold, neimark_sacker), the run-up and run-down response and
     the self-excited zones. ``method_used`` says which method answered."""
     engine.check_speeds(body.speed)
     return engine.respond(
-        http, "afc", body, lambda: analyses.run_afc(body), cost=analyses.afc_cost(body)
+        http, "afc", body, partial(analyses.run_afc, body), cost=analyses.afc_cost(body)
     )
 
 
-@router.post("/zones", response_model=ZonesResponse, responses=JSON_RESPONSES)
+@router.post("/zones", response_model=ZonesResponse, responses=JSON_RESPONSES | DEADLINE_RESPONSES)
 def zones(body: AfcRequest, http: Request, engine: EngineDep) -> Response:
     """Self-excited zones ``[start_rpm, end_rpm]`` with whirl ratios and amplitudes, the onset
     on run-up and the extinction on run-down (from the same computation as ``/v1/afc``)."""
     engine.check_speeds(body.speed)
 
     def compute() -> ZonesResponse:
-        full, _ = engine.result("afc", body, lambda: analyses.run_afc(body))
+        full, _ = engine.result("afc", body, partial(analyses.run_afc, body))
         return full.zones_view()
 
-    return engine.respond(http, "zones", body, compute, cost=analyses.afc_cost(body), curve=False)
+    cost = analyses.afc_cost(body)
+    return engine.respond(http, "zones", body, compute, cost=cost, curve=False, local=True)

@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 from fastapi import APIRouter, Request, Response
 
 from .. import analyses
 from ..deps import EngineDep
+from ..errors import DEADLINE_RESPONSES
 from ..schemas.bearing import BearingRequest, BearingResponse
 from .curves import JSON_RESPONSES
 
 router = APIRouter(tags=["bearing"])
 
 
-@router.post("/bearing", response_model=BearingResponse, responses=JSON_RESPONSES)
+@router.post(
+    "/bearing", response_model=BearingResponse, responses=JSON_RESPONSES | DEADLINE_RESPONSES
+)
 def bearing(body: BearingRequest, http: Request, engine: EngineDep) -> Response:
     """One bearing at one speed: equilibrium, Sommerfeld number, film thickness, friction, and
     the 8 linear coefficients (per bearing; axes x horizontal, y up)."""
@@ -21,7 +26,7 @@ def bearing(body: BearingRequest, http: Request, engine: EngineDep) -> Response:
         http,
         "bearing",
         body,
-        lambda: analyses.run_bearing(body),
+        partial(analyses.run_bearing, body),
         cost=analyses.BEARING_COST,
         curve=False,
     )

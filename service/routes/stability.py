@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 from fastapi import APIRouter, Request, Response
 
 from .. import analyses
 from ..deps import EngineDep
+from ..errors import DEADLINE_RESPONSES
 from ..schemas.stability import StabilityRequest, StabilityResponse
 from .curves import CURVE_RESPONSES
 
 router = APIRouter(tags=["stability"])
 
 
-@router.post("/stability", response_model=StabilityResponse, responses=CURVE_RESPONSES)
+@router.post(
+    "/stability", response_model=StabilityResponse, responses=CURVE_RESPONSES | DEADLINE_RESPONSES
+)
 def stability(body: StabilityRequest, http: Request, engine: EngineDep) -> Response:
     """Linear stability over a speed range: Campbell diagram (frequencies, log decrements,
     whirl directions), damped critical speeds, the onset of instability and its whirl ratio."""
@@ -21,6 +26,6 @@ def stability(body: StabilityRequest, http: Request, engine: EngineDep) -> Respo
         http,
         "stability",
         body,
-        lambda: analyses.run_stability(body),
+        partial(analyses.run_stability, body),
         cost=analyses.stability_cost(body),
     )

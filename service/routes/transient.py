@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 from fastapi import APIRouter, Request, Response
 
 from .. import analyses
 from ..deps import EngineDep
-from ..errors import LimitExceeded
+from ..errors import DEADLINE_RESPONSES, LimitExceeded
 from ..schemas.transient import TransientRequest, TransientResponse
 from .curves import CURVE_RESPONSES
 
 router = APIRouter(tags=["transient"])
 
 
-@router.post("/transient", response_model=TransientResponse, responses=CURVE_RESPONSES)
+@router.post(
+    "/transient", response_model=TransientResponse, responses=CURVE_RESPONSES | DEADLINE_RESPONSES
+)
 def transient(body: TransientRequest, http: Request, engine: EngineDep) -> Response:
     """Time integration of the full nonlinear equations at one speed (orbit, spectrum,
     classification) or a quasi-static run-up/run-down through a speed range."""
@@ -32,6 +36,6 @@ def transient(body: TransientRequest, http: Request, engine: EngineDep) -> Respo
         http,
         "transient",
         body,
-        lambda: analyses.run_transient(body),
+        partial(analyses.run_transient, body),
         cost=analyses.transient_cost(body),
     )

@@ -149,23 +149,21 @@ def test_auto_is_hbm_for_horizontal_and_matches_core(client: TestClient) -> None
             assert v < body["onset_rpm"]
 
 
-def test_zones_are_a_view_of_the_cached_afc(
-    client: TestClient, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    calls = []
-    real = analyses.run_afc
+def afc_computations(client: TestClient) -> float:
+    """AFC computations so far (the compute-time histogram's count; they run in workers)."""
+    for line in client.get("/metrics").text.splitlines():
+        if line.startswith('rjcalc_compute_seconds_count{analysis="afc"}'):
+            return float(line.split()[-1])
+    return 0.0
 
-    def counted(request):  # noqa: ANN001, ANN202
-        calls.append(request)
-        return real(request)
 
-    monkeypatch.setattr(analyses, "run_afc", counted)
+def test_zones_are_a_view_of_the_cached_afc(client: TestClient) -> None:
     request = {"system": VERTICAL_SYSTEM, "speed": SPEED, "method": "paper"}
     afc = client.post("/v1/afc", json=request).json()
     zones = client.post("/v1/zones", json=request)
     assert zones.status_code == 200
     assert zones.headers["x-cache"] == "miss"  # the zones entry is new ...
-    assert len(calls) == 1  # ... but the AFC was not recomputed
+    assert afc_computations(client) == 1  # ... but the AFC was not recomputed
     body = zones.json()
     assert body["zones"] == afc["zones"] and body["onset_rpm"] == afc["onset_rpm"]
     assert {"zones", "onset_rpm", "extinction_rpm"} <= body.keys()

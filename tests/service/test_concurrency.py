@@ -1,101 +1,137 @@
-"""Under concurrent load, over real HTTP (live uvicorn server, in-process threads): identical
-requests compute once, and the health check answers while heavy computations run."""
+"""Under concurrent load, over real HTTP (live uvicorn server, computations in worker
+processes): identical requests compute once, the health check stays fast while heavy uncached
+AFCs and transients run, and a computation past the time limit answers 504 quickly, its worker
+replaced."""
 
 from __future__ import annotations
 
 import threading
 import time
 from collections.abc import Callable
+from typing import Any
 
 import httpx
-import pytest
-from service_cases import HORIZONTAL_RIGID
+from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM
 
-from service import analyses
 from service.config import Settings
 from service.main import create_app
 
-#: /livez must answer within this while the heavy-computation slots are all busy [s]: it runs
-#: on the event loop, so only the GIL hand-over (5 ms switch interval) stands in its way.
-LIVEZ_DEADLINE_S = 0.25
+#: /livez must answer within this while heavy computations run [s] (issue 6 item 3): the work
+#: is in other processes, the event loop only shares the GIL with request threads that wait.
+LIVEZ_DEADLINE_S = 0.1
+#: /livez poll period while the heavy requests are in flight [s].
+POLL_S = 0.02
+#: A request past the time limit must be answered within the limit plus this [s] (pebble's
+#: loops poll at 0.1 s; ending a process and answering take a few ms more).
+DEADLINE_SLACK_S = 1.5
 
 
-def _request(points: int) -> dict:
+def _transient(speed_rpm: float, revolutions: int) -> dict[str, Any]:
+    """One speed of the horizontal rigid rotor: ~25 ms per revolution in a worker."""
     return {
         "system": HORIZONTAL_RIGID,
-        "speed": {"start_rpm": 100, "stop_rpm": 5000, "points": points},
+        "speed_rpm": speed_rpm,
+        "revolutions": revolutions,
+        "steady_revolutions": 10,
     }
 
 
-def _busy(seconds: float) -> None:
-    """Hold a CPU core for ``seconds`` in Python code (competes for the GIL like the core)."""
-    end = time.perf_counter() + seconds
-    while time.perf_counter() < end:
-        sum(range(1000))
+def _afc(stop_rpm: float) -> dict[str, Any]:
+    """Exact vertical AFC over 400 speeds (~0.2 s)."""
+    speed = {"start_rpm": 500, "stop_rpm": stop_rpm, "points": 400}
+    return {"system": VERTICAL_SYSTEM, "speed": speed, "method": "exact"}
 
 
-def test_identical_concurrent_requests_compute_once(
-    live_server_factory: Callable, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    calls: list[object] = []
-    real = analyses.run_stability
+def _computations(client: httpx.Client, analysis: str) -> float:
+    """Computations done for ``analysis`` (count of the compute-time histogram)."""
+    prefix = f'rjcalc_compute_seconds_count{{analysis="{analysis}"}}'
+    for line in client.get("/metrics").text.splitlines():
+        if line.startswith(prefix):
+            return float(line.split()[-1])
+    return 0.0
 
-    def slow(request):  # noqa: ANN001, ANN202
-        calls.append(request)
-        time.sleep(0.5)  # long enough for every client to arrive while it runs
-        return real(request)
 
-    monkeypatch.setattr(analyses, "run_stability", slow)
+def _start(
+    server: Any, calls: list[tuple[str, dict[str, Any]]]
+) -> tuple[list[httpx.Response | None], list[threading.Thread]]:
+    """POST every ``(route, body)`` at once, each from its own client thread; the answers
+    fill in as the threads finish."""
+    answers: list[httpx.Response | None] = [None] * len(calls)
+
+    def post(i: int) -> None:
+        route, body = calls[i]
+        with server.client(timeout_s=60.0) as client:
+            answers[i] = client.post(route, json=body)
+
+    threads = [threading.Thread(target=post, args=(i,)) for i in range(len(calls))]
+    for thread in threads:
+        thread.start()
+    return answers, threads
+
+
+def _join(threads: list[threading.Thread]) -> None:
+    for thread in threads:
+        thread.join(60.0)
+
+
+def test_identical_concurrent_requests_compute_once(live_server_factory: Callable) -> None:
     server = live_server_factory(create_app(Settings(warm_presets=False)))
-    answers: list[httpx.Response] = []
-
-    def post() -> None:
-        with server.client() as client:
-            answers.append(client.post("/v1/stability", json=_request(50)))
-
-    threads = [threading.Thread(target=post) for _ in range(6)]
-    for thread in threads:
-        thread.start()
-    for thread in threads:
-        thread.join(30.0)
-    assert len(calls) == 1
-    assert [a.status_code for a in answers] == [200] * 6
-    assert sorted(a.headers["x-cache"] for a in answers) == ["hit"] * 5 + ["miss"]
-    assert len({a.content for a in answers}) == 1
-
-
-def test_livez_answers_while_heavy_requests_run(
-    live_server_factory: Callable, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    real = analyses.run_stability
-
-    def heavy(request):  # noqa: ANN001, ANN202
-        _busy(1.5)
-        return real(request)
-
-    monkeypatch.setattr(analyses, "run_stability", heavy)
-    server = live_server_factory(create_app(Settings(warm_presets=False, heavy_concurrency=1)))
-    statuses: list[int] = []
-
-    def post(points: int) -> None:
-        with server.client() as client:
-            statuses.append(client.post("/v1/stability", json=_request(points)).status_code)
-
-    # four different requests (no coalescing): one computes, three queue on the semaphore
-    threads = [threading.Thread(target=post, args=(p,)) for p in (20, 21, 22, 23)]
-    for thread in threads:
-        thread.start()
-    time.sleep(0.3)
-    latencies = []
+    body = _transient(3100, 60)  # ~1.5 s: every client arrives while it computes
+    answers, threads = _start(server, [("/v1/transient", body)] * 6)
+    _join(threads)
+    assert [a.status_code for a in answers if a] == [200] * 6
+    assert sorted(a.headers["x-cache"] for a in answers if a) == ["hit"] * 5 + ["miss"]
+    assert len({a.content for a in answers if a}) == 1
     with server.client() as client:
-        for _ in range(5):
+        assert _computations(client, "transient") == 1
+
+
+def test_livez_stays_fast_while_heavy_requests_run(live_server_factory: Callable) -> None:
+    server = live_server_factory(create_app(Settings(warm_presets=False)))
+    heavy = [("/v1/transient", _transient(2900 + 10 * i, 50)) for i in range(3)]
+    heavy += [("/v1/afc", _afc(7000 + 100 * i)) for i in range(3)]
+    latencies: list[float] = []
+    running_seen = 0.0
+    with server.client() as client:
+        answers, threads = _start(server, heavy)
+        while any(t.is_alive() for t in threads):
             started = time.perf_counter()
             assert client.get("/livez").status_code == 200
             latencies.append(time.perf_counter() - started)
-            time.sleep(0.1)
-        running = client.get("/metrics").text
-    for thread in threads:
-        thread.join(30.0)
-    assert statuses == [200] * 4
-    assert max(latencies) < LIVEZ_DEADLINE_S, latencies
-    assert "rjcalc_heavy_computations_running 1.0" in running  # the cap held
+            time.sleep(POLL_S)
+            if len(latencies) % 10 == 1:
+                running_seen = max(running_seen, _running(client))
+        _join(threads)
+        assert [a.status_code for a in answers if a] == [200] * len(heavy)
+        assert [a.headers["x-cache"] for a in answers if a] == ["miss"] * len(heavy)
+        assert _computations(client, "transient") == 3 and _computations(client, "afc") == 3
+    assert len(latencies) > 20  # polled throughout (the heavy work lasts seconds)
+    assert max(latencies) < LIVEZ_DEADLINE_S, sorted(latencies)[-5:]
+    assert running_seen >= 1  # heavy work was in flight while /livez answered
+
+
+def _running(client: httpx.Client) -> float:
+    for line in client.get("/metrics").text.splitlines():
+        if line.startswith("rjcalc_heavy_computations_running "):
+            return float(line.split()[-1])
+    return 0.0
+
+
+def test_past_the_time_limit_504_quickly_and_the_worker_is_replaced(
+    live_server_factory: Callable,
+) -> None:
+    limit = 0.5
+    server = live_server_factory(create_app(Settings(warm_presets=False, time_limit_s=limit)))
+    with server.client() as client:
+        started = time.perf_counter()
+        answer = client.post("/v1/transient", json=_transient(3000, 400))  # ~10 s of work
+        elapsed = time.perf_counter() - started
+        assert answer.status_code == 504
+        assert elapsed < limit + DEADLINE_SLACK_S
+        error = answer.json()["detail"][0]
+        assert error["type"] == "deadline_exceeded" and "0.5 s" in error["msg"]
+        assert "fewer" in error["msg"] and answer.json()["request_id"]
+        assert _running(client) == 0  # the stopped computation holds no slot
+        # the ended worker was replaced: the pool serves the next computation
+        follow = client.post("/v1/transient", json=_transient(3000, 12))
+        assert follow.status_code == 200 and follow.headers["x-cache"] == "miss"

@@ -1,0 +1,59 @@
+"""The job resource: long work run in the background, with progress (``/v1/sweep``,
+``/v1/optimize``).
+
+:class:`JobOut` is generic in its result, so that each kind's ``result`` has its own schema in
+OpenAPI (``JobOut[SweepResult]``).
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Generic, Literal, TypeVar
+
+from pydantic import BaseModel, Field
+
+from .common import OutModel
+
+JobStatus = Literal["queued", "running", "succeeded", "failed", "cancelled"]
+R = TypeVar("R", bound=BaseModel)
+
+
+class JobError(OutModel):
+    """One error, as in every error body: the field's JSON path, a message, a type."""
+
+    loc: list[str | int] = Field(description="JSON path of the offending field")
+    msg: str
+    type: str = Field(
+        description="e.g. input_error, convergence_error, contact_error, budget_exceeded, "
+        "deadline_exceeded, cancelled, internal_error"
+    )
+
+
+class PointError(JobError):
+    """Why one computation of a job (a sweep point, an optimiser evaluation) gave no result."""
+
+
+class JobProgress(OutModel):
+    """How far the job is: ``done`` of ``total`` units (sweep points, evaluations)."""
+
+    done: int = Field(ge=0)
+    total: int = Field(ge=0)
+    message: str = ""
+
+
+class JobOut(OutModel, Generic[R]):
+    """A background job and, once it has succeeded, its result."""
+
+    id: str
+    kind: str = Field(description="sweep | optimize")
+    status: JobStatus = Field(
+        description="queued -> running -> succeeded | failed | cancelled (DELETE cancels)"
+    )
+    progress: JobProgress
+    created_at: datetime
+    started_at: datetime | None
+    finished_at: datetime | None
+    error: JobError | None = Field(
+        description="Why the job failed (type deadline_exceeded past the job time limit)"
+    )
+    result: R | None = Field(description="The result, once status is succeeded")

@@ -1,0 +1,200 @@
+"""Worker processes that run the analyses, with a wall-clock limit that really stops the work.
+
+A computation runs in a process of a :class:`pebble.ProcessPool`, never in the server's own
+threads: it cannot hold the server's GIL against the health checks, and past its time limit
+pebble ends the process (the work stops; a new worker takes its place) and the caller gets
+:class:`DeadlineExceeded`. Workers come from a ``forkserver`` that has imported
+:mod:`service.analyses` (numpy, scipy, the core) once, so a new worker is ready in milliseconds
+and the threaded server is never forked.
+
+A task is a picklable callable without arguments, e.g. ``functools.partial(analyses.run_afc,
+body)`` (a module-level function and a validated request model). Its result or its exception
+comes back by pickle: the service's and the core's errors have ``__init__`` signatures that the
+default exception pickling cannot rebuild, so :func:`_call` registers reducers for them in the
+worker and turns any exception that still would not survive the trip into a plain
+``RuntimeError`` carrying its type and message (it is a bug either way, and it must not break
+the pool's result channel).
+
+One pool per process and size (:func:`shared`), created on first use and shared by every app of
+the process; each app holds it from start-up to shutdown (:meth:`WorkerPool.acquire` starts the
+workers in the background, :meth:`WorkerPool.release`). When the last app lets go the workers
+end :data:`LINGER_S` later unless another app takes the pool (tests build an app per test:
+restarting the workers each time would cost ~0.4 s a test); interpreter exit ends them at once.
+"""
+
+from __future__ import annotations
+
+import atexit
+import copyreg
+import logging
+import multiprocessing
+import os
+import pickle
+import threading
+from collections.abc import Callable
+from concurrent.futures import CancelledError
+from typing import TypeVar
+
+from pebble import ProcessFuture, ProcessPool
+
+from rjcalc.errors import InputError
+
+from .errors import DeadlineExceeded, LimitExceeded, NotFound, WorkCancelled
+
+logger = logging.getLogger("service.workers")
+T = TypeVar("T")
+
+#: Modules the forkserver imports once, so that every forked worker starts with them loaded.
+PRELOAD = ["service.analyses"]
+#: Seconds to wait for worker processes to exit when a pool ends.
+JOIN_TIMEOUT_S = 10.0
+#: Seconds the workers outlive the last app holding the pool.
+LINGER_S = 5.0
+
+
+def _reduce_input_error(exc: InputError) -> tuple[type, tuple[str, str]]:
+    return type(exc), (exc.field, exc.message)
+
+
+def _reduce_limit(exc: LimitExceeded) -> tuple[type, tuple[tuple[str, ...], str, str]]:
+    return type(exc), (exc.loc, exc.message, exc.kind)
+
+
+def _reduce_not_found(exc: NotFound) -> tuple[type, tuple[tuple[str, ...], str]]:
+    return type(exc), (exc.loc, exc.message)
+
+
+def register_reducers() -> None:
+    """Teach pickle the exceptions whose ``__init__`` takes more than the message."""
+    copyreg.pickle(InputError, _reduce_input_error)
+    copyreg.pickle(LimitExceeded, _reduce_limit)
+    copyreg.pickle(NotFound, _reduce_not_found)
+
+
+register_reducers()
+
+
+def portable(exc: BaseException) -> BaseException:
+    """``exc`` if it survives a pickle round trip, else a ``RuntimeError`` naming it."""
+    try:
+        pickle.loads(pickle.dumps(exc))
+    except Exception:  # noqa: BLE001 - any failure to rebuild means it cannot cross
+        return RuntimeError(f"{type(exc).__name__}: {exc}")
+    return exc
+
+
+def _call(task: Callable[[], T]) -> T:
+    """Run ``task`` in the worker; an exception leaves only in a form that unpickles."""
+    try:
+        return task()
+    except Exception as exc:
+        safe = portable(exc)
+        if safe is exc:
+            raise
+        raise safe from None
+
+
+def _preload() -> None:
+    """Worker initializer: the forkserver has already imported these; a spawned worker has not."""
+    for name in PRELOAD:
+        __import__(name)
+
+
+def pool_size(workers: int) -> int:
+    """Processes of a pool for the ``workers`` setting (0: one per CPU core)."""
+    return workers or os.cpu_count() or 1
+
+
+class WorkerPool:
+    """A lazily started :class:`pebble.ProcessPool` of ``size`` forkserver workers."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self._pool: ProcessPool | None = None
+        self._holders = 0
+        self._lock = threading.Lock()
+        self._linger: threading.Timer | None = None
+
+    def _running_pool(self) -> ProcessPool:
+        with self._lock:
+            if self._pool is None or not self._pool.active:
+                context = multiprocessing.get_context("forkserver")
+                context.set_forkserver_preload(PRELOAD)
+                self._pool = ProcessPool(
+                    max_workers=self.size, initializer=_preload, context=context
+                )
+            return self._pool
+
+    def submit(self, task: Callable[[], T], timeout: float | None) -> ProcessFuture:
+        """Schedule ``task``; past ``timeout`` seconds of running its worker is ended."""
+        return self._running_pool().schedule(_call, args=(task,), timeout=timeout)
+
+    def run(self, task: Callable[[], T], timeout: float, what: str = "the computation") -> T:
+        """``task()`` computed in a worker, waiting for it; :class:`DeadlineExceeded` past
+        ``timeout`` s (the worker is ended), :class:`WorkCancelled` if it was cancelled."""
+        return wait(self.submit(task, timeout), timeout, what)
+
+    def acquire(self) -> None:
+        """An app starts using the pool: start the workers now, in the background."""
+        with self._lock:
+            self._holders += 1
+            if self._linger is not None:
+                self._linger.cancel()
+                self._linger = None
+        threading.Thread(target=self._running_pool, name="rjcalc-pool-start", daemon=True).start()
+
+    def release(self) -> None:
+        """An app stops using the pool; :data:`LINGER_S` after the last one the workers end."""
+        with self._lock:
+            self._holders = max(0, self._holders - 1)
+            if self._holders == 0 and self._linger is None:
+                self._linger = threading.Timer(LINGER_S, self._end_if_unused)
+                self._linger.daemon = True
+                self._linger.start()
+
+    def _end_if_unused(self) -> None:
+        with self._lock:
+            self._linger = None
+            if self._holders:
+                return
+        self.shutdown()
+
+    def shutdown(self) -> None:
+        """End the workers now (running tasks are stopped)."""
+        with self._lock:
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.stop()
+            pool.join(JOIN_TIMEOUT_S)
+
+
+def wait(future: ProcessFuture, timeout: float | None, what: str) -> T:
+    """The result of a scheduled task, its time limit and cancellation as service errors."""
+    try:
+        return future.result()
+    except TimeoutError:
+        raise DeadlineExceeded(timeout or 0.0, what) from None
+    except CancelledError:
+        raise WorkCancelled(what) from None
+
+
+_pools: dict[int, WorkerPool] = {}
+_pools_lock = threading.Lock()
+
+
+def shared(workers: int) -> WorkerPool:
+    """The process's pool for the ``workers`` setting (one per size)."""
+    size = pool_size(workers)
+    with _pools_lock:
+        if size not in _pools:
+            _pools[size] = WorkerPool(size)
+        return _pools[size]
+
+
+@atexit.register
+def shutdown_all() -> None:
+    """End every pool of this process (interpreter exit)."""
+    with _pools_lock:
+        pools = list(_pools.values())
+    for pool in pools:
+        pool.shutdown()
