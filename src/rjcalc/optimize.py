@@ -67,8 +67,8 @@ CONVERGED, MAX_GENERATIONS, MAX_EVALUATIONS, STOPPED = 0, 1, 2, 3
 @dataclass(frozen=True)
 class Variable:
     """A design variable: ``name``, bounds ``lower < upper`` (in the variable's own units),
-    ``integer`` (only whole values: an index into a list of choices), ``log`` (searched
-    uniformly in log10, for quantities that span decades; needs ``lower > 0``)."""
+    ``integer`` (whole values and whole bounds: an index into a list of choices), ``log``
+    (searched uniformly in log10, for quantities that span decades; needs ``lower > 0``)."""
 
     name: str
     lower: float
@@ -147,8 +147,8 @@ def _check_variables(variables: Sequence[Variable]) -> None:
             )
         if v.log and v.lower <= 0.0:
             raise InputError(where, f"{v.name!r}: a log-scale variable needs lower > 0")
-        if v.integer and math.ceil(v.lower) > math.floor(v.upper):
-            raise InputError(where, f"{v.name!r}: no whole value in [{v.lower}, {v.upper}]")
+        if v.integer and not (float(v.lower).is_integer() and float(v.upper).is_integer()):
+            raise InputError(where, f"{v.name!r}: an integer variable needs whole bounds")
         if v.integer and v.log:
             raise InputError(where, f"{v.name!r}: an integer variable cannot be log-scale")
 
@@ -191,9 +191,13 @@ class _Space:
         return np.array([v.integer for v in self.variables])
 
     def to_design(self, t: np.ndarray) -> np.ndarray:
-        """Search coordinates (S, N) -> designs (S, N) in the variables' units."""
+        """Search coordinates (S, N) -> designs (S, N) in the variables' units, never outside
+        the bounds (``10 ** log10(lower)`` may round below ``lower``)."""
         logs = np.array([v.log for v in self.variables])
-        return np.where(logs, 10.0 ** np.where(logs, t, 0.0), t)
+        lower, upper = (
+            np.array([getattr(v, b) for v in self.variables]) for b in ("lower", "upper")
+        )
+        return np.clip(np.where(logs, 10.0 ** np.where(logs, t, 0.0), t), lower, upper)
 
     def key(self, t: np.ndarray) -> bytes:
         """Memo key of one design (N,): its position in the box, rounded to SAME_DESIGN."""
@@ -207,7 +211,6 @@ class _Space:
         out = np.empty_like(unit)
         for j, (v, (lo, hi)) in enumerate(zip(self.variables, self.bounds, strict=True)):
             if v.integer:
-                lo, hi = math.ceil(lo), math.floor(hi)
                 out[:, j] = np.clip(np.floor(lo + unit[:, j] * (hi - lo + 1)), lo, hi)
             else:
                 out[:, j] = lo + unit[:, j] * (hi - lo)

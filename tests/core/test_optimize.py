@@ -205,7 +205,7 @@ def test_stop_request_and_evaluation_budget():
         ([Variable("a", -math.inf, 1)], {}, "variables[0]"),
         ([Variable("a", 0, math.nan)], {}, "variables[0]"),
         ([Variable("a", 0, 1, log=True)], {}, "variables[0]"),
-        ([Variable("a", 0.2, 0.8, integer=True)], {}, "variables[0]"),
+        ([Variable("a", 0.5, 3, integer=True)], {}, "variables[0]"),
         ([Variable(f"v{i}", 0, 1) for i in range(MAX_VARIABLES + 1)], {}, "variables"),
         ([Variable("a", 0, 1)], {"population": 4}, "population"),
         ([Variable("a", 0, 1)], {"max_generations": 0}, "max_generations"),
