@@ -30,13 +30,20 @@ from datetime import UTC, datetime
 from functools import partial
 from typing import TYPE_CHECKING, Any, Literal
 
-from fastapi import Request, Response
+from fastapi import APIRouter, Request, Response
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 
 from .cache import canonical_key
 from .engine import Watch
-from .errors import LimitExceeded, NotFound, ServiceBusy, WorkCancelled, error_detail
+from .errors import (
+    LimitExceeded,
+    NotFound,
+    ServiceBusy,
+    WorkCancelled,
+    error_detail,
+    error_response,
+)
 from .schemas.common import OutModel
 from .schemas.jobs import JobError, JobOut, JobProgress, JobStatus, PointError
 
@@ -104,8 +111,9 @@ class Job:
                 result=self.result,
             )
 
-    def finish(self, status: JobStatus, *, result: OutModel | None = None,
-               error: JobError | None = None) -> bool:  # fmt: skip
+    def finish(
+        self, status: JobStatus, *, result: OutModel | None = None, error: JobError | None = None
+    ) -> bool:
         """Move to a final state once (a cancelled job stays cancelled); True if it moved."""
         with self.lock:
             if self.status in FINISHED:
@@ -261,8 +269,10 @@ class JobStore:
         try:
             result = run(JobContext(self._engine, job))
         except JobStopped as stop:
-            job.finish("failed" if stop.reason == "deadline" else "cancelled",
-                       error=self._stopped_error(stop))  # fmt: skip
+            job.finish(
+                "failed" if stop.reason == "deadline" else "cancelled",
+                error=self._stopped_error(stop),
+            )
         except Exception as exc:
             job.finish("failed", error=self._failure(job, exc))
         else:
@@ -343,6 +353,25 @@ def job_responses(model: type[JobOut[Any]]) -> dict[int | str, dict[str, Any]]:
     return {
         200: {"model": model, "description": "The job has finished (within Prefer: wait)"},
         202: {"model": model, "description": "The job is queued or running; poll Location"},
+        400: {"description": "The body is not well-formed JSON"},
         404: {"description": "No such job (unknown or dropped)"},
         503: {"description": "Every kept job is still running; retry after Retry-After s"},
     }
+
+
+#: Methods a job resource (``/v1/<kind>/{job_id}``) answers.
+JOB_METHODS = ("GET", "DELETE")
+_OTHER_METHODS = ["POST", "PUT", "PATCH", "OPTIONS", "TRACE", "QUERY", "CONNECT"]
+
+
+def refuse_other_methods(router: APIRouter, path: str) -> None:
+    """Answer any other method on a job resource with 405 and ``Allow: GET, DELETE`` (with the
+    GET and DELETE routes separate, the router would list only the first one's method)."""
+
+    async def method_not_allowed(http: Request) -> Response:
+        detail = {"loc": [], "msg": f"{http.method} is not allowed here", "type": "not_allowed"}
+        response = error_response(http, 405, [detail])
+        response.headers["Allow"] = ", ".join(JOB_METHODS)
+        return response
+
+    router.add_api_route(path, method_not_allowed, methods=_OTHER_METHODS, include_in_schema=False)

@@ -15,7 +15,7 @@ from .curves import CURVE_RESPONSES, JSON_RESPONSES
 router = APIRouter(tags=["afc"])
 
 
-@router.post("/afc", response_model=AfcResponse, responses=CURVE_RESPONSES | DEADLINE_RESPONSES)
+@router.post("/afc", response_model=AfcResponse, responses=DEADLINE_RESPONSES | CURVE_RESPONSES)
 def afc(body: AfcRequest, http: Request, engine: EngineDep) -> Response:
     """Amplitude–frequency characteristic: every branch found (synchronous, whirl) with its
     stability, the events (hopf, fold, neimark_sacker), the run-up and run-down response and
@@ -26,7 +26,7 @@ def afc(body: AfcRequest, http: Request, engine: EngineDep) -> Response:
     )
 
 
-@router.post("/zones", response_model=ZonesResponse, responses=JSON_RESPONSES | DEADLINE_RESPONSES)
+@router.post("/zones", response_model=ZonesResponse, responses=DEADLINE_RESPONSES | JSON_RESPONSES)
 def zones(body: AfcRequest, http: Request, engine: EngineDep) -> Response:
     """Self-excited zones ``[start_rpm, end_rpm]`` with whirl ratios and amplitudes, the onset
     on run-up and the extinction on run-down (from the same computation as ``/v1/afc``)."""

@@ -16,7 +16,7 @@ router = APIRouter(tags=["bearing"])
 
 
 @router.post(
-    "/bearing", response_model=BearingResponse, responses=JSON_RESPONSES | DEADLINE_RESPONSES
+    "/bearing", response_model=BearingResponse, responses=DEADLINE_RESPONSES | JSON_RESPONSES
 )
 def bearing(body: BearingRequest, http: Request, engine: EngineDep) -> Response:
     """One bearing at one speed: equilibrium, Sommerfeld number, film thickness, friction, and

@@ -16,7 +16,7 @@ router = APIRouter(tags=["stability"])
 
 
 @router.post(
-    "/stability", response_model=StabilityResponse, responses=CURVE_RESPONSES | DEADLINE_RESPONSES
+    "/stability", response_model=StabilityResponse, responses=DEADLINE_RESPONSES | CURVE_RESPONSES
 )
 def stability(body: StabilityRequest, http: Request, engine: EngineDep) -> Response:
     """Linear stability over a speed range: Campbell diagram (frequencies, log decrements,

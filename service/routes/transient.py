@@ -16,7 +16,7 @@ router = APIRouter(tags=["transient"])
 
 
 @router.post(
-    "/transient", response_model=TransientResponse, responses=CURVE_RESPONSES | DEADLINE_RESPONSES
+    "/transient", response_model=TransientResponse, responses=DEADLINE_RESPONSES | CURVE_RESPONSES
 )
 def transient(body: TransientRequest, http: Request, engine: EngineDep) -> Response:
     """Time integration of the full nonlinear equations at one speed (orbit, spectrum,

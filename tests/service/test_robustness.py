@@ -169,4 +169,5 @@ def test_readiness_stops_waiting_after_the_timeout(monkeypatch: pytest.MonkeyPat
 def test_operation_ids_are_clean(app: Any) -> None:
     ids = {op["operationId"] for path in app.openapi()["paths"].values() for op in path.values()}
     assert ids == {"afc", "stability", "bearing", "zones", "transient", "presets", "preset",
-                   "oils", "livez", "readyz", "metrics"}  # fmt: skip
+                   "oils", "livez", "readyz", "metrics", "sweep", "sweep_job", "cancel_sweep_job",
+                   "optimize", "optimize_job", "cancel_optimize_job"}  # fmt: skip

@@ -1,0 +1,310 @@
+"""``POST /v1/sweep``: from a sweep request to its points, and from their results to summaries.
+
+:func:`plan` checks a request up front (every 422 before any work): each parameter's path must
+name a scalar field of the base system (:func:`scalar_paths`), and every point, the base
+request with the swept fields replaced (:func:`with_value`), must pass the same validation as a
+single ``/v1/afc`` or ``/v1/stability`` request (an out-of-range value is reported at
+``parameters[i].values[j]`` with the field's bound). :meth:`SweepPlan.run` is the job: all
+points go to the worker pool at once (:meth:`service.jobs.JobContext.evaluate`: parallel,
+through the cache shared with the single-request routes, progress = points done), then each
+point is summarised (:func:`summarise`).
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from fastapi.exceptions import RequestValidationError
+from pydantic import BaseModel, ValidationError
+
+from . import analyses
+from .jobs import JobContext
+from .schemas.afc import AfcRequest, AfcResponse
+from .schemas.common import RELATION_ERROR, OutModel
+from .schemas.jobs import PointError
+from .schemas.stability import StabilityRequest, StabilityResponse
+from .schemas.sweep import (
+    MAX_SWEEP_POINTS,
+    SWEEP_PATHS,
+    PointSummary,
+    SweepGrid,
+    SweepParameter,
+    SweepParameterOut,
+    SweepPointOut,
+    SweepRequest,
+    SweepResult,
+    SweepValue,
+)
+
+#: Validation errors reported at most per request (a bad value repeats over a grid).
+MAX_REPORTED_ERRORS = 20
+
+#: analysis -> (request model of a point, cache analysis name, the worker's run function).
+ANALYSES: dict[str, tuple[type[BaseModel], str, Callable[[Any], OutModel]]] = {
+    "afc": (AfcRequest, "afc", analyses.run_afc),
+    "zones": (AfcRequest, "afc", analyses.run_afc),  # the zones are a view of the cached AFC
+    "stability": (StabilityRequest, "stability", analyses.run_stability),
+}
+
+
+def scalar_paths(tree: dict[str, Any], prefix: str = "") -> list[str]:
+    """Dotted paths of the scalar leaves (numbers, strings, booleans, null) of a JSON tree."""
+    paths: list[str] = []
+    for key, value in tree.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, dict):
+            paths += scalar_paths(value, f"{path}.")
+        elif not isinstance(value, list):
+            paths.append(path)
+    return paths
+
+
+def with_value(tree: dict[str, Any], path: str, value: SweepValue) -> dict[str, Any]:
+    """A deep copy of ``tree`` with the leaf at dotted ``path`` set to ``value``."""
+    out = copy.deepcopy(tree)
+    *parents, leaf = path.split(".")
+    node = out
+    for part in parents:
+        node = node[part]
+    node[leaf] = value
+    return out
+
+
+def parameter_values(parameter: SweepParameter) -> list[SweepValue]:
+    """The values of one parameter: its list, or its range (linear or logarithmic)."""
+    if parameter.values is not None:
+        return list(parameter.values)
+    r = parameter.range
+    assert r is not None
+    spacing = np.geomspace if r.scale == "log" else np.linspace
+    return [float(v) for v in spacing(r.start, r.stop, r.points)]
+
+
+def _value_loc(index: int, parameter: SweepParameter, j: int) -> list[str | int]:
+    if parameter.values is not None:
+        return ["body", "parameters", index, "values", j]
+    return ["body", "parameters", index, "range"]
+
+
+def _field_errors(exc: ValidationError, loc: list[str | int], what: str) -> list[dict[str, Any]]:
+    """A point's validation errors, reported at ``loc`` (the value that caused them) as
+    relation errors: the value does not fit the field its path names in this system."""
+    return [
+        _error(loc, f"{what}: {'.'.join(map(str, err['loc']))}: {err['msg']}")
+        for err in exc.errors()
+    ]
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """A checked sweep: its parameters' values, its points' requests and their cost."""
+
+    request: SweepRequest
+    parameters: list[SweepParameterOut]
+    values: list[tuple[SweepValue, ...]]
+    requests: list[BaseModel]
+    cost: float
+
+    def run(self, ctx: JobContext) -> SweepResult:
+        """The job: every point on the worker pool, then the summaries."""
+        _, analysis, run = ANALYSES[self.request.analysis]
+        ctx.progress(0, len(self.requests), "points computed")
+        outcomes = ctx.evaluate(
+            analysis,
+            self.requests,
+            run,
+            on_point=lambda done, total: ctx.progress(done, total, "points computed"),
+        )
+        points = [
+            self._point(values, request, outcome)
+            for values, request, outcome in zip(self.values, self.requests, outcomes, strict=True)
+        ]
+        return SweepResult(
+            analysis=self.request.analysis,
+            parameters=self.parameters,
+            points=points,
+            grid=self._grid(points) if len(self.parameters) == 2 else None,
+            failed=sum(p.status == "failed" for p in points),
+        )
+
+    def _point(
+        self, values: tuple[SweepValue, ...], request: BaseModel, outcome: OutModel | PointError
+    ) -> SweepPointOut:
+        if isinstance(outcome, PointError):
+            return SweepPointOut(
+                values=list(values), status="failed", error=outcome, summary=None, result=None
+            )
+        result: OutModel = outcome
+        if self.request.analysis == "zones":
+            assert isinstance(outcome, AfcResponse)
+            result = outcome.zones_view()
+        return SweepPointOut(
+            values=list(values),
+            status="ok",
+            error=None,
+            summary=summarise(request, outcome),
+            result=result if self.request.include_results else None,  # type: ignore[arg-type]
+        )
+
+    def _grid(self, points: Sequence[SweepPointOut]) -> SweepGrid:
+        rows, cols = (len(p.values) for p in self.parameters)
+
+        def shaped(field: str) -> list[list[float | None]]:
+            flat = [getattr(p.summary, field) if p.summary else None for p in points]
+            return [flat[i * cols : (i + 1) * cols] for i in range(rows)]
+
+        if self.request.analysis == "stability":
+            return SweepGrid(threshold_rpm=shaped("threshold_rpm"), onset_rpm=None)
+        return SweepGrid(threshold_rpm=None, onset_rpm=shaped("onset_rpm"))
+
+
+def plan(request: SweepRequest) -> SweepPlan:
+    """Check a sweep request and build its points; :class:`RequestValidationError` (422) for
+    an unknown or non-scalar path, a repeated path, too many points or any point that a single
+    request would refuse."""
+    model, _, _ = ANALYSES[request.analysis]
+    base = request.model_dump(mode="json", include=set(model.model_fields))
+    _check_paths(request, base)
+    values = [parameter_values(p) for p in request.parameters]
+    count = int(np.prod([len(v) for v in values]))
+    if count > MAX_SWEEP_POINTS:
+        msg = f"{count} points exceed the limit of {MAX_SWEEP_POINTS} per sweep"
+        raise RequestValidationError([_error(["body", "parameters"], msg, "limit_exceeded")])
+    _check_values(request, model, base, values)
+    combos = list(itertools.product(*values))
+    requests, errors = [], []
+    for combo in combos:
+        tree = base
+        for parameter, value in zip(request.parameters, combo, strict=True):
+            tree = with_value(tree, parameter.path, value)
+        try:
+            requests.append(model.model_validate(tree))
+        except ValidationError as exc:  # each value alone was fine: the combination is not
+            errors += _field_errors(exc, ["body", "parameters"], f"values {list(combo)}")
+    if errors:
+        raise RequestValidationError(errors[:MAX_REPORTED_ERRORS])
+    return SweepPlan(
+        request=request,
+        parameters=[
+            SweepParameterOut(path=p.path, values=v)
+            for p, v in zip(request.parameters, values, strict=True)
+        ],
+        values=combos,
+        requests=requests,
+        cost=sum(_cost(request.analysis, r) for r in requests),
+    )
+
+
+def _error(loc: list[str | int], msg: str, kind: str = RELATION_ERROR) -> dict[str, Any]:
+    return {"loc": loc, "msg": msg, "type": kind}
+
+
+def _check_paths(request: SweepRequest, base: dict[str, Any]) -> None:
+    """Each path names a scalar field of this system (a path the document lists but this
+    system's forms lack, e.g. the stiffness of a rigid support, is a relation error)."""
+    valid = [p for p in scalar_paths(base) if p.startswith("system.")]
+    errors = []
+    for i, parameter in enumerate(request.parameters):
+        if parameter.path in valid:
+            continue
+        what = "is not a scalar field" if _is_node(base, parameter.path) else "is unknown"
+        kind = RELATION_ERROR if parameter.path in SWEEP_PATHS else "value_error"
+        msg = f"path {parameter.path!r} {what}; valid paths for this system: {', '.join(valid)}"
+        errors.append(_error(["body", "parameters", i, "path"], msg, kind))
+    paths = [p.path for p in request.parameters]
+    if len(set(paths)) < len(paths):
+        msg = f"the two parameters have the same path {paths[0]!r}"
+        errors.append(_error(["body", "parameters", 1, "path"], msg))
+    if errors:
+        raise RequestValidationError(errors)
+
+
+def _is_node(tree: dict[str, Any], path: str) -> bool:
+    node: Any = tree
+    for part in path.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return False
+        node = node[part]
+    return True
+
+
+def _check_values(
+    request: SweepRequest,
+    model: type[BaseModel],
+    base: dict[str, Any],
+    values: list[list[SweepValue]],
+) -> None:
+    """Every value alone in the base request: refused values named at their own index."""
+    errors: list[dict[str, Any]] = []
+    for i, (parameter, column) in enumerate(zip(request.parameters, values, strict=True)):
+        for j, value in enumerate(column):
+            try:
+                model.model_validate(with_value(base, parameter.path, value))
+            except ValidationError as exc:
+                what = f"{parameter.path} = {value!r}"
+                errors += _field_errors(exc, _value_loc(i, parameter, j), what)
+    if errors:
+        raise RequestValidationError(errors[:MAX_REPORTED_ERRORS])
+
+
+def _cost(analysis: str, request: BaseModel) -> float:
+    if analysis == "stability":
+        assert isinstance(request, StabilityRequest)
+        return analyses.stability_cost(request)
+    assert isinstance(request, AfcRequest)
+    return analyses.afc_cost(request)
+
+
+def summarise(request: BaseModel, result: OutModel) -> PointSummary:
+    """The summary of one point (definitions: :class:`~service.schemas.sweep.PointSummary`)."""
+    if isinstance(result, StabilityResponse):
+        return PointSummary(
+            threshold_rpm=result.threshold_rpm,
+            whirl_ratio=result.whirl_ratio,
+            onset_rpm=None,
+            extinction_rpm=None,
+            peak_rotor_amplitude_m=None,
+            peak_support_amplitude_m=None,
+            max_eccentricity_ratio=None,
+            min_film_thickness_m=None,
+        )
+    assert isinstance(result, AfcResponse) and isinstance(request, AfcRequest)
+    eps = _largest(
+        e for b in result.branches for e, s in zip(b.eccentricity_ratio, b.stable, strict=True) if s
+    )
+    clearance = request.system.bearing.radial_clearance_m
+    return PointSummary(
+        threshold_rpm=None,
+        whirl_ratio=_onset_whirl_ratio(result),
+        onset_rpm=result.onset_rpm,
+        extinction_rpm=result.extinction_rpm,
+        peak_rotor_amplitude_m=_peak(result, "rotor_amplitude_m"),
+        peak_support_amplitude_m=_peak(result, "support_amplitude_m"),
+        max_eccentricity_ratio=eps,
+        min_film_thickness_m=None if eps is None else clearance * (1.0 - eps),
+    )
+
+
+def _largest(values: Any) -> float | None:
+    finite = [v for v in values if v is not None]
+    return max(finite) if finite else None
+
+
+def _peak(result: AfcResponse, field: str) -> float | None:
+    """Max of ``field`` over the run-up and run-down; without runs over the stable branches."""
+    runs = [r for r in (result.run_up, result.run_down) if r is not None]
+    if runs:
+        return _largest(v for r in runs for v in getattr(r, field))
+    return _largest(
+        v for b in result.branches for v, s in zip(getattr(b, field), b.stable, strict=True) if s
+    )
+
+
+def _onset_whirl_ratio(result: AfcResponse) -> float | None:
+    """Smallest whirl ratio of the first self-excited zone (null if the method gives none)."""
+    return result.zones[0].whirl_ratio_min if result.zones else None
