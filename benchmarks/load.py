@@ -94,14 +94,19 @@ def descendants(pid: int) -> list[int]:
 
 @dataclass(frozen=True)
 class Memory:
-    """RSS [MiB] of the server process and of all its descendants (worker processes) together."""
+    """RSS [MiB] of the server process, and summed over all its descendants (the worker
+    processes, their forkserver, multiprocessing's resource tracker). Pages shared after a fork
+    count in each process's RSS, so the sum overstates the memory they take together."""
 
     server_mib: float
-    workers_mib: float
-    workers: int
+    children_mib: float
+    children: int
 
     def __str__(self) -> str:
-        return f"{self.server_mib:.0f} MiB (+ {self.workers_mib:.0f} MiB in {self.workers} workers)"
+        return (
+            f"{self.server_mib:.0f} MiB (+ {self.children_mib:.0f} MiB in "
+            f"{self.children} child processes)"
+        )
 
 
 @dataclass

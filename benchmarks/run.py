@@ -80,6 +80,12 @@ MAX_CHUNKS = 20  # 2000 revolutions at most per speed
 SETTLE_TIME_CAP_S = 90.0  # wall time at most per speed
 AGREEMENT_GOAL = 5e-3  # DESIGN §7: fast methods agree with time integration to 0.5 %
 SAME_SPEED_RTOL = 1e-12  # branch points at "the same" speed (coexisting orbits)
+#: Speeds this close (relative) to an event are not sampled: near a stability change the start
+#: transient decays arbitrarily slowly, so no finite integration settles there (at the last
+#: stable speed below the paper-interpreted rotor's Hopf point, 3000 revolutions were still
+#: 2.4e-3 off the exact orbit; 5 % away they settle to ~1e-6).
+EVENT_MARGIN = 0.05
+SAMPLE_PARTS = 4  # speeds integrated in a full run: one near the middle of each quarter
 
 # --- goals (DESIGN §7), as numbers ---------------------------------------------------------------
 
@@ -112,7 +118,7 @@ class Plan:
 
 QUICK = Plan(repeat=1, samples=1, cached_requests=20, uncached_requests=8, cold_runs=1,
              import_runs=3)  # fmt: skip
-FULL = Plan(repeat=5, samples=4, cached_requests=100, uncached_requests=40, cold_runs=3,
+FULL = Plan(repeat=5, samples=SAMPLE_PARTS, cached_requests=100, uncached_requests=40, cold_runs=3,
             import_runs=7)  # fmt: skip
 
 
@@ -210,21 +216,27 @@ def settled_transient(system, omega: float) -> Settled:
 
 
 def stable_synchronous(afc) -> tuple[np.ndarray, np.ndarray]:
-    """Speeds [rad/s] and rotor amplitudes [m] of every stable synchronous orbit of ``afc``."""
+    """Speeds [rad/s] and rotor amplitudes [m] of the stable synchronous orbits of ``afc``,
+    except within :data:`EVENT_MARGIN` of an event (stability change, fold)."""
     sync = [b for b in afc.branches if b.kind == "synchronous"]
     if not sync:
         return np.empty(0), np.empty(0)
     speeds = np.concatenate([b.speeds[b.stable] for b in sync])
     amplitudes = np.concatenate([b.rotor_amplitude[b.stable] for b in sync])
-    return speeds, amplitudes
+    events = np.array([e.speed for e in afc.events])
+    near = np.zeros(speeds.size, dtype=bool)
+    if events.size:
+        near = np.any(np.abs(speeds[:, None] - events) < EVENT_MARGIN * speeds[:, None], axis=1)
+    return speeds[~near], amplitudes[~near]
 
 
 def sample_speeds(speeds: np.ndarray, candidates: np.ndarray, count: int) -> np.ndarray:
-    """``count`` speeds of ``candidates`` nearest to the midpoints of ``count`` equal parts of
-    the range of ``speeds`` (branch points, so the fast method's value there is exact)."""
-    edges = np.linspace(speeds[0], speeds[-1], count + 1)
+    """The first ``count`` of the speeds of ``candidates`` nearest to the midpoints of
+    :data:`SAMPLE_PARTS` equal parts of the range of ``speeds`` (branch points, so the fast
+    method's value there is exact; a quick run integrates a subset of a full run's speeds)."""
+    edges = np.linspace(speeds[0], speeds[-1], SAMPLE_PARTS + 1)
     targets = 0.5 * (edges[:-1] + edges[1:])
-    return np.unique([candidates[np.argmin(np.abs(candidates - t))] for t in targets])
+    return np.unique([candidates[np.argmin(np.abs(candidates - t))] for t in targets])[:count]
 
 
 @dataclass(frozen=True)
@@ -364,28 +376,33 @@ def cache_row(plan: Plan, workdir: Path) -> tuple[Row, dict]:
 
 @dataclass(frozen=True)
 class ColdStart:
-    seconds: float
+    seconds: float  # spawn to the first 200 answer
+    listening_s: float  # spawn to the first accepted connection (imported, lifespan started)
     cache: str | None  # X-Cache of the first answer
 
 
 def cold_start(body: dict, settings: dict[str, str], log_path: Path) -> ColdStart:
     """Spawn to the first 200 answer of ``POST /v1/afc body`` (the server is then stopped)."""
     t0 = time.perf_counter()
+    listening: float | None = None
     server = spawn_server(settings, log_path)
     try:
         while time.perf_counter() - t0 < COLD_START_TIMEOUT_S:
             if server.process.poll() is not None:
                 code = server.process.poll()
                 raise RuntimeError(f"the server exited ({code}); its log:\n{server.log_tail()}")
+            conn = server.connection(COLD_START_TIMEOUT_S)
             try:
-                conn = server.connection(COLD_START_TIMEOUT_S)
+                conn.connect()
+                listening = listening or time.perf_counter() - t0
                 status, cache, _ = post_json(conn, AFC_PATH, body)
-                conn.close()
             except OSError:  # not listening yet
                 time.sleep(COLD_POLL_S)
                 continue
+            finally:
+                conn.close()
             if status == 200:
-                return ColdStart(time.perf_counter() - t0, cache)
+                return ColdStart(time.perf_counter() - t0, listening, cache)
             time.sleep(COLD_POLL_S)  # e.g. 503 while starting: keep asking
         raise RuntimeError(f"no 200 answer within {COLD_START_TIMEOUT_S:g} s of the start")
     finally:
@@ -412,11 +429,13 @@ def start_rows(plan: Plan, body: dict, workdir: Path) -> list[Row]:
     for label, settings in (("defaults", {}), ("warm-up off", {"RJCALC_WARM_PRESETS": "false"})):
         runs = [cold_start(body, settings, workdir / "cold.log") for _ in range(plan.cold_runs)]
         seconds = statistics.median(r.seconds for r in runs)
+        listening = statistics.median(r.listening_s for r in runs)
         caches = ",".join(sorted({str(r.cache) for r in runs}))
         rows.append(
             Row(
                 f"service cold start, {label}: spawn to first AFC answer ({SERVICE_PRESET} "
-                f"preset body; X-Cache {caches}), median of {plan.cold_runs}",
+                f"preset body; X-Cache {caches}; listening after {duration(listening)}), "
+                f"median of {plan.cold_runs}",
                 seconds,
                 baseline_label,
                 baseline,
