@@ -11,14 +11,16 @@ objective); a generation's candidates go to the worker pool together through
 :meth:`service.jobs.JobContext.evaluate` (parallel, cached). A candidate whose analysis fails is
 infeasible, its error kept in the result's points.
 
-Definitions (the numbers a client reads):
+Definitions (the numbers a client reads); the AFC's are those of the sweep's point summary
+(:func:`service.sweep.summarise`), so that a sweep over the same variable shows the same values:
 
 * peak rotor / support amplitude [m]: the largest amplitude on the AFC's run-up and run-down
   (what the machine shows on a slow run); where a method gives no runs (``paper``), the largest
   over its stable branch points;
 * film thickness [m]: ``C (1 - eps)`` with ``eps`` the largest eccentricity ratio over the AFC's
   stable branch points (the orbits the machine can hold; a method's transient samples beyond an
-  onset carry no eccentricity in the AFC response);
+  onset carry no eccentricity in the AFC response); no stable point: the constraint counts as
+  violated;
 * threshold [rpm]: ``threshold_rpm`` of ``/v1/stability`` over ``speed``; stable over the whole
   range counts as the range's stop (the result then says ``threshold_above_range``);
 * self-excited band: the length [rpm] of the AFC's zones inside ``[a, b]`` (a zone that touches
@@ -26,8 +28,7 @@ Definitions (the numbers a client reads):
 
 Violations are normalised for the optimiser: ``1 - h/h_min``, ``eps/eps_max - 1``, the
 self-excited length over the band's width (or minus the gap to the nearest zone over the width
-when none is inside). The path handling here duplicates the idea of ``service/sweep.py``'s (JOBS
-is writing it at the same time); the two should become one.
+when none is inside). Fields are set by path as in a sweep (:func:`service.sweep.with_value`).
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ from pydantic import ValidationError
 from rjcalc.errors import RjcalcError
 from rjcalc.optimize import Evaluation, Variable, minimize_design
 
-from . import analyses
+from . import analyses, sweep
 from .jobs import JobContext
 from .schemas.afc import AfcRequest, AfcResponse
 from .schemas.jobs import PointError
@@ -60,6 +61,7 @@ from .schemas.optimize import (
     RangeVariable,
 )
 from .schemas.stability import StabilityRequest, StabilityResponse
+from .schemas.sweep import PointSummary
 from .schemas.system import SystemIn
 
 #: A met constraint binds when its margin is below this fraction of its limit: differential
@@ -73,6 +75,11 @@ DEADLINE_MARGIN_S = 1.0
 
 Value = float | str
 CLEARANCE = "system.bearing.radial_clearance_m"
+#: The sweep summary's field that each amplitude objective is.
+OBJECTIVE_FIELDS = {
+    "peak_rotor_amplitude": "peak_rotor_amplitude_m",
+    "peak_support_amplitude": "peak_support_amplitude_m",
+}
 
 
 # --- fields by path ------------------------------------------------------------------------------
@@ -83,27 +90,19 @@ def _invalid(loc: Sequence[str | int], msg: str) -> RequestValidationError:
 
 
 def with_values(system: SystemIn, changes: Sequence[tuple[str, Value]]) -> SystemIn:
-    """``system`` with the fields at ``path`` set to ``value``, re-validated by the schema.
+    """``system`` with the fields at each ``path`` set to ``value`` (``service.sweep``'s path
+    setting, so a path means the same in a sweep and here), re-validated by the schema.
 
-    Raises pydantic's ValidationError (a value outside the field's range), ValueError (a path
-    that does not apply to this system) or the core's InputError (``to_core``: unknown grade).
+    Raises pydantic's ValidationError (a value outside the field's range, an oil viscosity given
+    to a system whose oil is a grade or the reverse), ValueError (a support field of rigid
+    supports) or the core's InputError (``to_core``: an unknown oil grade).
     """
-    body = system.model_dump()
+    tree = {"system": system.model_dump(mode="json")}
     for path, value in changes:
-        _, part, name = path.split(".")
-        section = dict(body[part])
-        if part == "support" and section["kind"] != "elastic":
+        if path.startswith("system.support.") and system.support.kind != "elastic":
             raise ValueError(f"{path} needs an elastic support; system.support is rigid")
-        if part == "oil" and name == "viscosity_pa_s":
-            section = {"viscosity_pa_s": value}
-        elif part == "oil":  # grade, at the base oil's temperature
-            if section.get("temperature_c") is None:
-                raise ValueError(f"{path} needs system.oil.temperature_c (the oil's temperature)")
-            section = {"grade": value, "temperature_c": section["temperature_c"]}
-        else:
-            section[name] = value
-        body[part] = section
-    built = SystemIn.model_validate(body)
+        tree = sweep.with_value(tree, path, value)
+    built = SystemIn.model_validate(tree["system"])
     built.to_core()  # the core's own checks (unknown oil grade, ...)
     return built
 
@@ -269,35 +268,7 @@ def _check_constraints(request: OptimizeRequest) -> None:
 # --- evaluating candidates -----------------------------------------------------------------------
 
 
-def peak(response: AfcResponse, quantity: str) -> float:
-    """Largest ``quantity`` (rotor_amplitude_m, support_amplitude_m) on the run-up and run-down,
-    or over the stable branch points when the method gives no runs; NaN when none is known."""
-    runs = [r for r in (response.run_up, response.run_down) if r is not None]
-    if runs:
-        values = [a for r in runs for a in getattr(r, quantity)]
-    else:
-        values = [
-            a
-            for b in response.branches
-            for a, ok in zip(getattr(b, quantity), b.stable, strict=True)
-            if ok
-        ]
-    known = [a for a in values if a is not None]
-    return max(known) if known else math.nan
-
-
-def max_stable_eccentricity(response: AfcResponse) -> float:
-    """Largest eccentricity ratio over the stable branch points (NaN when there are none)."""
-    values = [
-        e
-        for b in response.branches
-        for e, ok in zip(b.eccentricity_ratio, b.stable, strict=True)
-        if ok and e is not None
-    ]
-    return max(values) if values else math.nan
-
-
-def band_overlap(response: AfcResponse, band: tuple[float, float], step: float) -> tuple:
+def band_overlap(response: AfcResponse, band: Sequence[float], step: float) -> tuple:
     """``(self-excited length inside the band [rpm], normalised violation)`` (module docstring)."""
     a, b = band
     width = b - a
@@ -316,7 +287,9 @@ class _Candidate:
 
     values: list[tuple[str, Value]]
     afc: AfcResponse | None = None
+    summary: PointSummary | None = None
     stability: StabilityResponse | None = None
+    above_range: bool = False  # threshold objective: stable over the whole range
     error: PointError | None = None
     objective: float = math.nan  # API units (m, rpm)
     constraint_values: list[float | None] = field(default_factory=list)
@@ -346,21 +319,21 @@ class _Run:
             self.ctx.progress(done_before + done, total, f"evaluating {count} designs")
 
         if self.plan.needs_afc:
-            afcs = self.ctx.evaluate(
-                "afc", [self.plan.afc_request(s) for s in systems], analyses.run_afc,
-                on_point=progress,
-            )  # fmt: skip
-            for c, out in zip(ready, afcs, strict=True):
+            requests = [self.plan.afc_request(s) for s in systems]
+            afcs = self.ctx.evaluate("afc", requests, analyses.run_afc, on_point=progress)
+            for c, request, out in zip(ready, requests, afcs, strict=True):
                 self._attach(c, "afc", out)
+                if c.afc is not None:  # the sweep's summary: peaks, eccentricity, film
+                    c.summary = sweep.summarise(request, c.afc)
         if self.plan.needs_stability:
-            maps = self.ctx.evaluate(
-                "stability", [self.plan.stability_request(s) for s in systems],
-                analyses.run_stability, on_point=progress,
-            )  # fmt: skip
+            requests = [self.plan.stability_request(s) for s in systems]
+            maps = self.ctx.evaluate("stability", requests, analyses.run_stability,
+                                     on_point=progress)  # fmt: skip
             for c, out in zip(ready, maps, strict=True):
                 self._attach(c, "stability", out)
         for c, _ in batch:
             self._score(c)
+            c.afc = c.stability = None  # kept by the cache, not in this job's memory
         self.candidates += [c for c, _ in batch]
         self.last_generation_s = time.monotonic() - began
         return [self._evaluation(c) for c, _ in batch]
@@ -393,28 +366,23 @@ class _Run:
         if kind == "threshold_speed":
             assert c.stability is not None
             threshold = c.stability.threshold_rpm
+            c.above_range = threshold is None
             c.objective = request.speed.stop_rpm if threshold is None else threshold
         else:
-            assert c.afc is not None
-            quantity = (
-                "rotor_amplitude_m" if kind == "peak_rotor_amplitude" else ("support_amplitude_m")
-            )
-            c.objective = peak(c.afc, quantity)
+            assert c.summary is not None
+            c.objective = _number(getattr(c.summary, OBJECTIVE_FIELDS[kind]))
         self._constraints(c)
 
     def _constraints(self, c: _Candidate) -> None:
         limits = self.plan.request.constraints
         for name in self.plan.constraint_names:
-            assert c.afc is not None
-            eps = max_stable_eccentricity(c.afc)
+            assert c.afc is not None and c.summary is not None
             if name == "min_film_thickness_m":
-                clearance = float(dict(c.values).get(CLEARANCE,
-                                  self.plan.request.system.bearing.radial_clearance_m))  # fmt: skip
-                value = clearance * (1.0 - eps)
+                value = _number(c.summary.min_film_thickness_m)
                 violation = 1.0 - value / limits.min_film_thickness_m
             elif name == "max_eccentricity_ratio":
-                value = eps
-                violation = eps / limits.max_eccentricity_ratio - 1.0
+                value = _number(c.summary.max_eccentricity_ratio)
+                violation = value / limits.max_eccentricity_ratio - 1.0
             else:
                 speed = self.plan.request.speed
                 step = (speed.stop_rpm - speed.start_rpm) / (speed.points - 1)
@@ -467,8 +435,7 @@ class _Run:
             objective_kind=self.plan.request.objective.kind,
             sense="maximise" if self.maximise else "minimise",
             objective_value=_finite(best.objective),
-            threshold_above_range=best.stability is not None
-            and best.stability.threshold_rpm is None,
+            threshold_above_range=best.above_range,
             constraints=self._constraints_out(best),
             binding_tolerance=BINDING_TOLERANCE,
             evaluations=result.evaluations,
@@ -486,8 +453,28 @@ class _Run:
                 )
                 for c, ok in zip(self.candidates, result.points.feasible, strict=True)
             ],
-            analysis=CandidateAnalysis(afc=best.afc, stability=best.stability),
+            analysis=self._analysis(best),
         )
+
+    def _analysis(self, c: _Candidate) -> CandidateAnalysis:
+        """The full analyses of the reported design, again through the cache (a hit unless it
+        was evicted: the job keeps only every candidate's numbers)."""
+        if c.error is not None:
+            return CandidateAnalysis(afc=None, stability=None)
+        system = with_values(self.plan.request.system, c.values)
+        out: dict[str, Any] = {"afc": None, "stability": None}
+        if self.plan.needs_afc:
+            [out["afc"]] = self.ctx.evaluate(
+                "afc", [self.plan.afc_request(system)], analyses.run_afc
+            )
+        if self.plan.needs_stability:
+            [out["stability"]] = self.ctx.evaluate(
+                "stability", [self.plan.stability_request(system)], analyses.run_stability
+            )
+        errors = [v for v in out.values() if isinstance(v, PointError)]
+        if errors:  # a recomputation failing where the first succeeded: keep the numbers only
+            return CandidateAnalysis(afc=None, stability=None)
+        return CandidateAnalysis(**out)
 
     def _constraints_out(self, c: _Candidate) -> list[ConstraintOut]:
         limits = self.plan.request.constraints
@@ -500,7 +487,7 @@ class _Run:
             out.append(
                 ConstraintOut(
                     name=name,
-                    limit=list(limit) if isinstance(limit, tuple) else limit,
+                    limit=limit,
                     value=value,
                     violation=_finite(violation),
                     satisfied=met,
@@ -511,12 +498,17 @@ class _Run:
 
     def _message(self, result: Any, best: _Candidate) -> str:
         text = result.message
-        if best.stability is not None and best.stability.threshold_rpm is None:
+        if best.above_range:
             text += (
                 f"; threshold above the range: the design is stable up to "
                 f"{self.plan.request.speed.stop_rpm:g} rpm (the value given is that stop)"
             )
         return text
+
+
+def _number(value: float | None) -> float:
+    """A summary's number, NaN for null (no such point: the core counts NaN as violated)."""
+    return math.nan if value is None else value
 
 
 def _finite(value: float | None) -> float | None:

@@ -114,8 +114,10 @@ class Constraints(StrictModel):
     max_eccentricity_ratio: float | None = Field(
         None, gt=0, lt=1, description="Largest allowed eccentricity ratio (same points)"
     )
-    no_self_excited_between_rpm: tuple[float, float] | None = Field(
+    no_self_excited_between_rpm: list[float] | None = Field(
         None,
+        min_length=2,
+        max_length=2,
         description="[a, b] rpm, inside the speed range: no self-excited zone of the AFC may "
         "overlap it",
     )
