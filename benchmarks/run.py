@@ -101,6 +101,7 @@ SERVICE_TIME_CAP_S = 60.0  # per series of requests
 COLD_START_TIMEOUT_S = 60.0
 COLD_POLL_S = 0.01
 BASELINE_IMPORT = "import numpy, scipy"
+UNCACHED_STEP = 1e-6  # relative change of the unbalance from one uncached request to the next
 T = TypeVar("T")
 
 
@@ -116,10 +117,17 @@ class Plan:
     import_runs: int
 
 
-QUICK = Plan(repeat=1, samples=1, cached_requests=20, uncached_requests=8, cold_runs=1,
-             import_runs=3)  # fmt: skip
-FULL = Plan(repeat=5, samples=SAMPLE_PARTS, cached_requests=100, uncached_requests=40, cold_runs=3,
-            import_runs=7)  # fmt: skip
+QUICK = Plan(
+    repeat=1, samples=1, cached_requests=20, uncached_requests=8, cold_runs=1, import_runs=3
+)
+FULL = Plan(
+    repeat=5,
+    samples=SAMPLE_PARTS,
+    cached_requests=100,
+    uncached_requests=40,
+    cold_runs=3,
+    import_runs=7,
+)
 
 
 @dataclass(frozen=True)
@@ -278,8 +286,15 @@ def compare_with_transient(system, afc, speeds: np.ndarray, count: int) -> Compa
     return Comparison(float(np.mean(times)), revolutions, deviations, skipped)
 
 
-def afc_row(method, label: str, preset: str, rpm: tuple[float, float, int], goal: str,
-            goal_s: float, plan: Plan) -> Row:  # fmt: skip
+def afc_row(
+    method,
+    label: str,
+    preset: str,
+    rpm: tuple[float, float, int],
+    goal: str,
+    goal_s: float,
+    plan: Plan,
+) -> Row:
     """An AFC method over ``rpm = (start, stop, points)`` against settled time integrations."""
     system = get_preset(preset).system
     speeds = rpm_to_rad_s(np.linspace(*rpm))
@@ -359,9 +374,11 @@ def cache_row(plan: Plan, workdir: Path) -> tuple[Row, dict]:
         latencies(server, lambda i: body, 1, "miss")  # computes it; the workers are warm after
         cached = latencies(server, lambda i: body, plan.cached_requests, "hit")
         fresh = latencies(
-            server, lambda i: with_unbalance(body, 1 + (i + 1) * 1e-6), plan.uncached_requests,
+            server,
+            lambda i: with_unbalance(body, 1 + (i + 1) * UNCACHED_STEP),
+            plan.uncached_requests,
             "miss",
-        )  # fmt: skip
+        )
     row = Row(
         f"service: cached AFC request, {len(cached)} sequential ({SERVICE_PRESET}, "
         f"{body['speed']['points']} speeds, HTTP)",
@@ -451,7 +468,7 @@ def start_rows(plan: Plan, body: dict, workdir: Path) -> list[Row]:
             baseline_label,
             baseline,
             "- (part of the cold start)",
-        )  # fmt: skip
+        )
     )
     return rows
 
@@ -503,9 +520,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, help="runs per fast core method (best kept)")
     parser.add_argument("--output", help="also write the Markdown table to this file")
     args = parser.parse_args(argv)
-    if "OPENBLAS_NUM_THREADS" not in os.environ:  # as `make bench` runs it: one BLAS thread
-        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-        os.execve(sys.executable, [sys.executable, *sys.argv], env)
     plan = QUICK if args.quick else FULL
     if args.repeat:
         plan = replace(plan, repeat=args.repeat)
@@ -527,4 +541,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
+    if "OPENBLAS_NUM_THREADS" not in os.environ:  # as `make bench` runs it: one BLAS thread
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+        os.execve(sys.executable, [sys.executable, *sys.argv], env)
     sys.exit(main())

@@ -36,10 +36,10 @@ RUN_ROWS = (  # the first words of each row of run.py's table, in order
 
 
 def run_script(*args: str, timeout_s: float) -> subprocess.CompletedProcess:
+    command = [sys.executable, *args]
     done = subprocess.run(
-        [sys.executable, *args], cwd=ROOT, env=ENV, capture_output=True, text=True,
-        timeout=timeout_s,
-    )  # fmt: skip
+        command, cwd=ROOT, env=ENV, capture_output=True, text=True, timeout=timeout_s
+    )
     assert done.returncode == 0, f"{args} failed:\n{done.stdout[-2000:]}\n{done.stderr[-4000:]}"
     return done
 
