@@ -21,7 +21,8 @@ zero. The preset warm-up is off by default (``RJCALC_WARM_PRESETS=false``) so th
 compete with the load for the CPU; ``--warm`` keeps it.
 
 Bounded: each wrk run lasts ``--duration`` seconds (its process is killed 30 s later at the
-latest), each request times out after ``--timeout`` seconds, every wait has a deadline. A default
+latest) and stops after ``--max-requests`` answers, each request times out after ``--timeout``
+seconds, every wait has a deadline. A default
 run (2 threads, 8 connections, 15 s per phase) takes well under a minute.
 """
 
@@ -256,9 +257,12 @@ base = {base!r}
 vary = {vary}
 step = {step!r}
 headers = {{["Content-Type"] = "application/json"}}
+limit = {limit}
 threads = {{}}
 counter = 0
+answered = 0
 bad = 0
+capped = 0
 
 function setup(thread)
   table.insert(threads, thread)
@@ -276,20 +280,29 @@ end
 
 function response(status, headers, body)
   if status < 200 or status > 299 then bad = bad + 1 end
+  answered = answered + 1
+  if answered >= limit then
+    capped = 1
+    wrk.thread:stop()
+  end
 end
 
 function done(summary, latency, requests)
-  local total = 0
-  for _, t in ipairs(threads) do total = total + t:get("bad") end
-  io.write(string.format("rjcalc-non-2xx %d\\n", total))
+  local total, stopped = 0, 0
+  for _, t in ipairs(threads) do
+    total = total + t:get("bad")
+    stopped = stopped + t:get("capped")
+  end
+  io.write(string.format("rjcalc-non-2xx %d\\nrjcalc-capped %d\\n", total, stopped))
 end
 """
 
 MARKER = "__RJCALC_UNBALANCE__"
 
 
-def lua_script(body: dict, vary: bool) -> str:
-    """wrk script posting ``body`` to the AFC; ``vary``: the unbalance changes per request."""
+def lua_script(body: dict, vary: bool, limit: int) -> str:
+    """wrk script posting ``body`` to the AFC; ``vary``: the unbalance changes per request;
+    each wrk thread stops after ``limit`` answers."""
     template = with_unbalance(body, 1.0)
     base = float(template["system"]["rotor"]["unbalance_m"])
     template["system"]["rotor"]["unbalance_m"] = MARKER
@@ -301,6 +314,7 @@ def lua_script(body: dict, vary: bool) -> str:
         vary="true" if vary else "false",
         step=UNBALANCE_STEP,
         path=AFC_PATH,
+        limit=limit,
     )
 
 
@@ -314,6 +328,7 @@ class WrkResult:
     p99_s: float
     socket_errors: int
     non_2xx: int
+    capped: bool  # a thread stopped at its request cap (requests/s then counts idle time)
 
     @property
     def errors(self) -> int:
@@ -352,6 +367,7 @@ def parse_wrk(output: str) -> WrkResult:
         p99_s=_seconds(_field(r"^\s+99%\s+(\S+)", output).group(1)),
         socket_errors=socket_errors,
         non_2xx=int(_field(r"^rjcalc-non-2xx (\d+)", output).group(1)),
+        capped=int(_field(r"^rjcalc-capped (\d+)", output).group(1)) > 0,
     )
 
 
@@ -370,10 +386,17 @@ def require_wrk() -> str:
 
 @dataclass(frozen=True)
 class Load:
+    """wrk's settings; ``max_requests``: answers per phase at most (split over the threads)."""
+
     threads: int
     connections: int
     duration_s: int
     timeout_s: int
+    max_requests: int
+
+    @property
+    def per_thread(self) -> int:
+        return -(-self.max_requests // self.threads)
 
 
 def run_wrk(wrk: str, server: Server, script: Path, load: Load) -> WrkResult:
@@ -413,7 +436,7 @@ def run_load(preset: str, load: Load, warm: bool, workdir: Path) -> tuple[Memory
         phases = []
         for name, vary in (("cached", False), ("uncached", True)):
             script = workdir / f"{name}.lua"
-            script.write_text(lua_script(body, vary))
+            script.write_text(lua_script(body, vary, load.per_thread))
             result = run_wrk(wrk, server, script, load)
             phases.append(Phase(name, result, server.memory()))
     return before, phases
@@ -430,10 +453,17 @@ def table(preset: str, load: Load, before: Memory, phases: list[Phase]) -> str:
     ]
     for p in phases:
         r = p.result
+        cap = " (cap)" if r.capped else ""
         lines.append(
-            f"| {p.name} | {r.requests} | {r.requests_per_s:.1f} | {1e3 * r.p50_s:.1f} "
+            f"| {p.name} | {r.requests}{cap} | {r.requests_per_s:.1f} | {1e3 * r.p50_s:.1f} "
             f"| {1e3 * r.p99_s:.1f} | {r.errors} | {p.memory_after} |"
         )
+    if any(p.result.capped for p in phases):
+        lines += [
+            "",
+            f"(cap): stopped at --max-requests {load.max_requests} before the end of "
+            "the phase; wrk's requests/s divides by the whole phase, so it is understated.",
+        ]
     return "\n".join(lines)
 
 
@@ -444,10 +474,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--threads", type=int, default=2, help="wrk threads")
     parser.add_argument("--connections", type=int, default=8, help="wrk connections")
     parser.add_argument("--timeout", type=int, default=10, help="per-request timeout [s]")
+    parser.add_argument(
+        "--max-requests", type=int, default=20_000, help="answers per phase at most"
+    )
     parser.add_argument("--warm", action="store_true", help="keep the preset warm-up on")
     parser.add_argument("--output", help="also write the Markdown table to this file")
     args = parser.parse_args(argv)
-    load = Load(args.threads, args.connections, args.duration, args.timeout)
+    load = Load(args.threads, args.connections, args.duration, args.timeout, args.max_requests)
     with tempfile.TemporaryDirectory(prefix="rjcalc-load-") as tmp:
         before, phases = run_load(args.preset, load, args.warm, Path(tmp))
     text = table(args.preset, load, before, phases)

@@ -104,6 +104,7 @@ WRK_OUTPUT = """Running 15s test @ http://127.0.0.1:40000/v1/afc
 Requests/sec:    156.23
 Transfer/sec:     22.65MB
 rjcalc-non-2xx 5
+rjcalc-capped 0
 """
 
 
@@ -114,6 +115,7 @@ def test_parse_wrk_reads_the_latency_report():
     assert math.isclose(result.p50_s, 0.0508) and math.isclose(result.p99_s, 1.55)
     # socket errors 1 + 2, and the Lua script's non-2xx count (which includes wrk's own 4)
     assert (result.socket_errors, result.non_2xx, result.errors) == (3, 5, 8)
+    assert not result.capped
 
 
 @pytest.mark.timeout(120)
