@@ -47,7 +47,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 LOOPBACK = "127.0.0.1"  # the only address this script ever serves or loads
-WRK_INSTALL = "apt-get install -y wrk"  # Debian's package (make load-tools runs it as root)
+WRK_INSTALL = "apt-get install -y wrk"  # Debian's package (`make wrk` runs it as root)
 AFC_PATH = "/v1/afc"
 DEFAULT_PRESET = "paper-interpreted"  # vertical rotor: method auto answers by exact orbits
 UNBALANCE_STEP = 1e-9  # relative change of the unbalance per uncached request
@@ -377,7 +377,7 @@ def require_wrk() -> str:
     if path is None:
         print(
             f"wrk is not installed; install Debian's package: {WRK_INSTALL} "
-            "(as root; `make load-tools` does it)",
+            "(as root; `make wrk` does it)",
             file=sys.stderr,
         )
         sys.exit(2)
