@@ -1,9 +1,10 @@
 """Background warm-up: the presets' AFC and stability go into the cache at start-up.
 
 :func:`start` runs every job of :func:`service.analyses.preset_jobs` once through the engine
-(so later requests for a preset are cache hits), in one daemon thread, then sets
-``engine.ready`` (``/readyz`` answers 200 from then on). A job that fails is logged and listed
-in ``engine.warm_failures``; so is a warm-up still running after ``settings.warm_timeout_s``:
+(so later requests for a preset are cache hits), from one daemon thread that keeps every worker
+process busy (one job per worker at a time, the cheap ones first), then sets ``engine.ready``
+(``/readyz`` answers 200 from then on). A job that fails is logged and listed in
+``engine.warm_failures``; so is a warm-up still running after ``settings.warm_timeout_s``:
 readiness then stops waiting for it (the jobs go on in the background), so one slow preset
 cannot keep the service unready forever.
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import threading
+from concurrent.futures import ThreadPoolExecutor
 
 from . import analyses
 from .engine import Engine
@@ -32,19 +34,24 @@ class Warmup:
 
     def _run(self) -> None:
         jobs = analyses.preset_jobs() if self.engine.settings.warm_presets else []
-        for job in jobs:
-            if self._stopping.is_set():
-                return
-            self.current = job.name
-            try:
-                self.engine.result(job.analysis, job.request, job.compute)
-            except Exception as exc:  # a failing preset is a bug to report, not a reason to hang
-                logger.error("warm-up of %s failed", job.name, exc_info=exc)
-                self.engine.warm_failures.append(f"{job.name}: {exc}")
+        with ThreadPoolExecutor(self.engine.workers.size, "rjcalc-warmup") as executor:
+            list(executor.map(self._warm, jobs))
+        if self._stopping.is_set():
+            return
         self.current = None
         self.timer.cancel()
         logger.info("presets warm (%d jobs, %d failed)", len(jobs), len(self.engine.warm_failures))
         self.engine.ready.set()
+
+    def _warm(self, job: analyses.Job) -> None:
+        if self._stopping.is_set():
+            return
+        self.current = job.name
+        try:
+            self.engine.result(job.analysis, job.request, job.compute)
+        except Exception as exc:  # a failing preset is a bug to report, not a reason to hang
+            logger.error("warm-up of %s failed", job.name, exc_info=exc)
+            self.engine.warm_failures.append(f"{job.name}: {exc}")
 
     def _give_up(self) -> None:
         if self.engine.ready.is_set():

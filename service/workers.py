@@ -44,8 +44,12 @@ from .errors import DeadlineExceeded, LimitExceeded, NotFound, WorkCancelled
 logger = logging.getLogger("service.workers")
 T = TypeVar("T")
 
-#: Modules the forkserver imports once, so that every forked worker starts with them loaded.
-PRELOAD = ["service.analyses"]
+#: Modules the forkserver imports once, so that every forked worker starts with them loaded
+#: (this module too: it unpickles every task, and imports the error types, i.e. FastAPI).
+PRELOAD = ["service.analyses", "service.workers"]
+#: Scheduling priority of the workers below the server's (``nice`` increment): on a busy machine
+#: the event loop and the request threads get the CPU first, so health checks stay fast.
+WORKER_NICENESS = 10
 #: Seconds to wait for worker processes to exit when a pool ends.
 JOIN_TIMEOUT_S = 10.0
 #: Seconds the workers outlive the last app holding the pool.
@@ -94,8 +98,10 @@ def _call(task: Callable[[], T]) -> T:
         raise safe from None
 
 
-def _preload() -> None:
-    """Worker initializer: the forkserver has already imported these; a spawned worker has not."""
+def _start_worker() -> None:
+    """Worker initializer: lower the priority (:data:`WORKER_NICENESS`), import the preloaded
+    modules (a no-op after the forkserver's preload; needed by a spawned worker)."""
+    os.nice(WORKER_NICENESS)
     for name in PRELOAD:
         __import__(name)
 
@@ -121,7 +127,7 @@ class WorkerPool:
                 context = multiprocessing.get_context("forkserver")
                 context.set_forkserver_preload(PRELOAD)
                 self._pool = ProcessPool(
-                    max_workers=self.size, initializer=_preload, context=context
+                    max_workers=self.size, initializer=_start_worker, context=context
                 )
             return self._pool
 
