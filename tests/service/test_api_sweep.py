@@ -222,3 +222,17 @@ def test_prefer_wait_on_get_and_unknown_job(client: TestClient) -> None:
     missing = client.get("/v1/sweep/0123456789abcdef")
     assert missing.status_code == 404 and missing.json()["detail"][0]["type"] == "not_found"
     assert client.get(f"/v1/optimize/{job['id']}").status_code == 404  # a sweep, not optimize
+
+
+def test_log_range_and_summaries_only(client: TestClient) -> None:
+    body = _damping_sweep(_preset_system(client), [0.0])
+    body["parameters"] = [
+        {"path": "system.support.damping_ns_per_m",
+         "range": {"start": 10.0, "stop": 1000.0, "points": 3, "scale": "log"}}
+    ]  # fmt: skip
+    body["include_results"] = False
+    result = _sweep(client, body)["result"]
+    # a log range of 3 points from 10 to 1000 is 10, 100, 1000 (1e-12: geomspace's rounding)
+    assert result["parameters"][0]["values"] == pytest.approx([10.0, 100.0, 1000.0], rel=1e-12)
+    assert all(p["result"] is None and p["summary"] is not None for p in result["points"])
+    assert result["grid"] is None and result["failed"] == 0
