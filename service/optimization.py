@@ -86,6 +86,8 @@ OBJECTIVE_FIELDS = {
 
 
 def _invalid(loc: Sequence[str | int], msg: str) -> RequestValidationError:
+    """A 422 of a relation the document cannot state (a bound against its field's range, the
+    band against the speed range, ...)."""
     return RequestValidationError([{"loc": ("body", *loc), "msg": msg, "type": "value_error"}])
 
 

@@ -7,7 +7,7 @@ from starlette.concurrency import run_in_threadpool
 
 from .. import optimization
 from ..deps import EngineDep
-from ..jobs import job_responses, respond_job
+from ..jobs import job_responses, refuse_other_methods, respond_job
 from ..schemas.optimize import OptimizeJob, OptimizeRequest
 
 router = APIRouter(tags=["optimize"])
@@ -43,3 +43,6 @@ async def optimize_job(job_id: str, http: Request, engine: EngineDep) -> Respons
 async def cancel_optimize_job(job_id: str, http: Request, engine: EngineDep) -> Response:
     """Cancel the optimisation (its running analyses are stopped); status ``cancelled``."""
     return await respond_job(http, engine.jobs.cancel(KIND, job_id), OptimizeJob)
+
+
+refuse_other_methods(router, "/optimize/{job_id}")

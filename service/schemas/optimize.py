@@ -32,6 +32,7 @@ ObjectiveKind = Literal["peak_rotor_amplitude", "peak_support_amplitude", "thres
 #: Most design variables in one request (the paths above).
 MAX_DESIGN_VARIABLES = 7
 MAX_CHOICES = 64
+MAX_GRADE_NAME = 32  # as system.oil.grade
 
 
 class RangeVariable(StrictModel):
@@ -55,14 +56,21 @@ class RangeVariable(StrictModel):
         return self
 
 
+#: Choices: numbers, or oil grade names (as ``oil.grade`` takes them); the length bounds sit on
+#: each form so that the document states them as array bounds.
+NumberChoices = Annotated[list[float], Field(min_length=2, max_length=MAX_CHOICES)]
+GradeChoices = Annotated[
+    list[Annotated[str, Field(min_length=1, max_length=MAX_GRADE_NAME)]],
+    Field(min_length=2, max_length=MAX_CHOICES),
+]
+
+
 class ChoiceVariable(StrictModel):
     """A discrete design variable: one of ``values`` (numbers, or oil grade names)."""
 
     path: ChoicePath = Field(description="The field varied, as a path into the request")
-    values: list[float] | list[str] = Field(
-        min_length=2,
-        max_length=MAX_CHOICES,
-        description="The choices (at least two, no repeats); grade names for system.oil.grade",
+    values: NumberChoices | GradeChoices = Field(
+        description="The choices (at least two, no repeats); grade names for system.oil.grade"
     )
 
     @model_validator(mode="after")
@@ -118,15 +126,15 @@ class Constraints(StrictModel):
         None,
         min_length=2,
         max_length=2,
-        description="[a, b] rpm, inside the speed range: no self-excited zone of the AFC may "
-        "overlap it",
+        description="[a, b] rpm, a < b, inside the speed range: no self-excited zone of the AFC "
+        "may overlap it",
     )
 
     @model_validator(mode="after")
     def _interval(self) -> Constraints:
         band = self.no_self_excited_between_rpm
         if band is not None and not band[0] < band[1]:
-            raise ValueError(f"no_self_excited_between_rpm needs a < b, got {list(band)}")
+            raise ValueError(f"no_self_excited_between_rpm needs a < b, got {band}")
         return self
 
     def names(self) -> list[str]:
@@ -162,7 +170,12 @@ class OptimizeRequest(StrictModel):
         default_factory=TransientOptions, description="Options of method=transient"
     )
     hbm: HbmOptions = Field(default_factory=HbmOptions, description="Options of method=hbm")
-    variables: list[DesignVariable] = Field(min_length=1, max_length=MAX_DESIGN_VARIABLES)
+    variables: list[DesignVariable] = Field(
+        min_length=1,
+        max_length=MAX_DESIGN_VARIABLES,
+        description="The design variables, each path at most once; their bounds and choices "
+        "must give valid systems (checked at the corners of the search box)",
+    )
     objective: Objective
     constraints: Constraints = Field(default_factory=Constraints)
     options: OptimizerOptions = Field(default_factory=OptimizerOptions)

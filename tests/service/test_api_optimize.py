@@ -276,6 +276,7 @@ def test_empty_and_inverted_ranges_are_refused(client: TestClient) -> None:
         error = refused(client, body)
         assert error["loc"][:3] == ["body", "variables", 0]
         assert "must be greater than lower" in error["msg"]
+        assert error["type"] in ("value_error", "relation_error")
 
 
 def test_bound_outside_the_fields_range_is_refused(client: TestClient) -> None:
@@ -336,6 +337,8 @@ def test_without_wait_202_then_poll_and_cancel(client: TestClient) -> None:
     cancelled = client.delete(f"/v1/optimize/{job['id']}")
     assert cancelled.status_code == 200 and cancelled.json()["status"] == "cancelled"
     assert client.get("/v1/optimize/nope").status_code == 404
+    other = client.put(location)
+    assert other.status_code == 405 and other.headers["allow"] == "GET, DELETE"
 
 
 def test_stops_with_a_result_before_the_job_deadline() -> None:
