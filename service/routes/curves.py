@@ -1,10 +1,32 @@
-"""OpenAPI description of the alternative representations of curve results."""
+"""OpenAPI description of the answers of the analysis routes besides their JSON result: the
+alternative representations of curve results, and the errors every analysis route can give.
+
+422 (invalid input, a relation between fields, a service limit, the work budget, a computation
+with no answer) is documented by FastAPI itself for every route with a body.
+"""
 
 from __future__ import annotations
 
 from typing import Any
 
 from .. import render
+from ..schemas.common import ErrorBody
+
+#: Errors of every analysis route (shared by the curve and the JSON-only ones).
+ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
+    304: {"description": "Not modified (If-None-Match matched the ETag)"},
+    400: {"model": ErrorBody, "description": "The body is not well-formed JSON"},
+    406: {"model": ErrorBody, "description": "None of the Accept types can be produced"},
+    413: {
+        # Starlette's body-size limit answers before the service's error handlers run
+        "description": "The body is larger than the service's limit (RJCALC_MAX_BODY_BYTES)",
+        "content": {"text/plain": {"schema": {"type": "string"}}},
+    },
+    504: {
+        "model": ErrorBody,
+        "description": "The computation passed the service's time limit and was stopped",
+    },
+}
 
 CURVE_RESPONSES: dict[int | str, dict[str, Any]] = {
     200: {
@@ -15,11 +37,7 @@ CURVE_RESPONSES: dict[int | str, dict[str, Any]] = {
             render.PNG: {"schema": {"type": "string", "format": "binary"}},
         },
     },
-    304: {"description": "Not modified (If-None-Match matched the ETag)"},
-    406: {"description": "None of the Accept types can be produced"},
+    **ERROR_RESPONSES,
 }
 
-JSON_RESPONSES: dict[int | str, dict[str, Any]] = {
-    304: CURVE_RESPONSES[304],
-    406: CURVE_RESPONSES[406],
-}
+JSON_RESPONSES: dict[int | str, dict[str, Any]] = dict(ERROR_RESPONSES)

@@ -13,11 +13,11 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator, model_validator
 
 from rjcalc.model import rad_s_to_rpm
 
-from .common import OutModel, Sanitiser, SpeedRange, StrictModel
+from .common import Integer, OutModel, Sanitiser, SpeedRange, StrictModel, integral, relation_error
 from .system import SystemIn
 
 Method = Literal["auto", "exact", "hbm", "paper", "transient"]
@@ -27,8 +27,8 @@ Regime = Literal["synchronous", "self_excited", "near_contact"]
 class TransientOptions(StrictModel):
     """Run length per speed of a transient sweep."""
 
-    revolutions: int = Field(100, ge=10, description="Revolutions simulated at each speed")
-    steady_revolutions: int = Field(
+    revolutions: Integer = Field(100, ge=10, description="Revolutions simulated at each speed")
+    steady_revolutions: Integer = Field(
         30, ge=2, description="Last revolutions analysed (steady window)"
     )
 
@@ -43,14 +43,16 @@ class HbmOptions(StrictModel):
         description="Harmonics of the spin kept; null: adaptive (3, 6, 12, 24 until doubling "
         "changes the amplitudes by < 0.1 %). A fixed value bounds the work",
     )
-    whirl_samples: int = Field(
+    # Integer | None would lose its bounds in the JSON schema (pydantic 2.14 writes "ge"/"le")
+    _harmonics_integral = field_validator("harmonics", mode="before")(integral)
+    whirl_samples: Integer = Field(
         3,
         ge=0,
         le=16,
         description="Speeds integrated in time, per sweep direction, where the synchronous orbit "
         "is unstable (the self-excited motion no periodic method represents); 0: none",
     )
-    whirl_revolutions: int = Field(
+    whirl_revolutions: Integer = Field(
         60, ge=20, le=2000, description="Revolutions simulated at each of those speeds"
     )
 
@@ -63,13 +65,29 @@ class AfcRequest(StrictModel):
     method: Method = Field(
         "auto",
         description="auto: exact for a vertical rotor, hbm for a horizontal one; exact: circular "
-        "orbits (vertical only); hbm: harmonic balance; paper: the paper's corrected estimator; "
-        "transient: time integration, quasi-static run-up and run-down",
+        "orbits (vertical only); hbm: harmonic balance; paper: the paper's corrected estimator "
+        "(needs a flexible shaft or elastic supports); transient: time integration, "
+        "quasi-static run-up and run-down",
     )
     transient: TransientOptions = Field(
         default_factory=TransientOptions, description="Options of method=transient"
     )
     hbm: HbmOptions = Field(default_factory=HbmOptions, description="Options of method=hbm")
+
+    @model_validator(mode="after")
+    def _method_fits_the_machine(self) -> AfcRequest:
+        """Which machines a method can answer (DESIGN §4; the core checks the same)."""
+        if self.method == "exact" and self.system.orientation != "vertical":
+            raise relation_error(
+                "method 'exact' (circular orbits) needs system.orientation 'vertical' (an "
+                "unloaded, isotropic rotor); use 'hbm' or 'transient' for a horizontal one"
+            )
+        if self.method == "paper" and not self.system.has_elastic_element():
+            raise relation_error(
+                "method 'paper' needs an elastic element: a flexible shaft (system.rotor.shaft) "
+                "or elastic supports (system.support.kind 'elastic')"
+            )
+        return self
 
 
 def rpm(values: Any) -> list[float]:

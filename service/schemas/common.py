@@ -1,19 +1,27 @@
 """Base models and the shared pieces of every request and response.
 
 * :class:`StrictModel` — requests: frozen, unknown fields rejected, NaN/Infinity rejected.
-* :class:`OutModel` — responses.
+* :class:`OutModel` — responses; :class:`ErrorBody` — every error answer.
 * :class:`SpeedRange` — ``{"start_rpm", "stop_rpm", "points"}``, mapped to rad/s for the core.
 * :class:`Sanitiser` — turns core arrays into JSON lists, replacing any non-finite number by
   ``null`` and remembering where, so that a response never carries NaN/Infinity and says so.
+* :func:`relation_error` — the 422 of a relation between fields (``start_rpm < stop_rpm``).
+
+Every bound the code enforces on one field is stated in the OpenAPI document (``minimum``,
+``maximum``, ``oneOf`` of the accepted forms), so that a client or a fuzzer generating from the
+document sends only what is accepted. Relations between two numbers cannot be written in JSON
+Schema; they are stated in the field descriptions and refused with ``type`` ``relation_error``.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic_core import PydanticCustomError
 
 from rjcalc.model import rpm_to_rad_s
 
@@ -23,10 +31,32 @@ ABSOLUTE_MAX_POINTS = 100_000
 MIN_RPM = 1.0
 
 
-class StrictModel(BaseModel):
-    """Base of every request model: immutable, no unknown fields, finite numbers only."""
+def integral(value: Any) -> Any:
+    """JSON Schema's ``integer`` includes ``2.0``: take a float without a fraction as its int
+    (anything else goes on to strict validation: ``2.5``, ``true`` and ``"2"`` are refused)."""
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
 
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+#: The integer of request models: strict, but as JSON Schema defines integers.
+Integer = Annotated[int, BeforeValidator(integral)]
+
+#: ``type`` of the 422 for a relation between fields that JSON Schema cannot state.
+RELATION_ERROR = "relation_error"
+
+
+def relation_error(message: str) -> PydanticCustomError:
+    """The validation error of a violated relation between fields (raise it in a model
+    validator): answered 422 with ``type`` :data:`RELATION_ERROR` and ``message`` as ``msg``."""
+    return PydanticCustomError(RELATION_ERROR, "{message}", {"message": message})
+
+
+class StrictModel(BaseModel):
+    """Base of every request model: immutable, no unknown fields, finite numbers only, and
+    JSON types as the document states them (strict: ``true`` or ``"3000"`` is not a number)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False, strict=True)
 
 
 class OutModel(BaseModel):
@@ -35,19 +65,34 @@ class OutModel(BaseModel):
     model_config = ConfigDict(frozen=True)
 
 
+class ErrorItem(OutModel):
+    """One problem: where (``loc``, the JSON path of the offending field), what, and its kind."""
+
+    loc: list[str | int]
+    msg: str
+    type: str
+
+
+class ErrorBody(OutModel):
+    """The body of every error answer (:mod:`service.errors`)."""
+
+    detail: list[ErrorItem]
+    request_id: str | None = Field(description="Quote it when reporting a problem")
+
+
 class SpeedRange(StrictModel):
     """An evenly spaced rotor speed range ``start_rpm .. stop_rpm`` with ``points`` speeds."""
 
     start_rpm: float = Field(ge=MIN_RPM, description="First rotor speed [rpm]")
     stop_rpm: float = Field(ge=MIN_RPM, description="Last rotor speed [rpm], > start_rpm")
-    points: int = Field(
+    points: Integer = Field(
         ge=2, le=ABSOLUTE_MAX_POINTS, description="Number of speeds (the service caps it further)"
     )
 
     @model_validator(mode="after")
     def _ordered(self) -> SpeedRange:
         if not self.start_rpm < self.stop_rpm:
-            raise ValueError(
+            raise relation_error(
                 f"speed.stop_rpm ({self.stop_rpm}) must be greater than "
                 f"speed.start_rpm ({self.start_rpm})"
             )

@@ -8,12 +8,12 @@ naming the same field (:mod:`service.errors`).
 
 from __future__ import annotations
 
-import importlib
+from collections.abc import Iterable
 from typing import Annotated, Any, Literal
 
-from pydantic import Discriminator, Field, Tag, model_validator
+from pydantic import ConfigDict, Discriminator, Field, Tag, model_validator
 
-from rjcalc.errors import InputError
+from rjcalc import oils
 from rjcalc.model import (
     FILM_MODELS,
     Bearing,
@@ -23,7 +23,7 @@ from rjcalc.model import (
     shaft_stiffness_from_geometry,
 )
 
-from .common import StrictModel
+from .common import Integer, StrictModel, relation_error
 
 FilmModel = Literal["short_half", "short_full", "long_half", "long_full"]
 assert set(FILM_MODELS) == set(FilmModel.__args__)  # the schema enum follows the core's list
@@ -111,6 +111,8 @@ class RotorIn(StrictModel):
         ge=0,
         le=MAX_MASS_KG,
         description=f"Mass of each journal mj [kg]: 0 (massless) or >= {MIN_MASS_KG}",
+        # the document states "0 or >= MIN_MASS_KG" that _journal_mass_zero_or_physical checks
+        json_schema_extra={"not": {"exclusiveMinimum": 0, "exclusiveMaximum": MIN_MASS_KG}},
     )
 
     @model_validator(mode="after")
@@ -135,7 +137,7 @@ class RotorIn(StrictModel):
 class BearingIn(StrictModel):
     """``count`` identical plain journal bearings."""
 
-    count: int = Field(2, ge=1, le=MAX_BEARINGS, description="Number of bearings n")
+    count: Integer = Field(2, ge=1, le=MAX_BEARINGS, description="Number of bearings n")
     film_model: FilmModel = Field("short_half", description="Film model (DESIGN.md §2)")
     journal_diameter_m: float = Field(
         ge=MIN_LENGTH_M, le=MAX_LENGTH_M, description="Journal diameter d [m]"
@@ -150,7 +152,7 @@ class BearingIn(StrictModel):
     def _clearance_below_radius(self) -> BearingIn:
         radius = 0.5 * self.journal_diameter_m
         if not self.radial_clearance_m < radius:
-            raise ValueError(
+            raise relation_error(
                 f"bearing.radial_clearance_m ({self.radial_clearance_m} m) must be smaller than "
                 f"the journal radius journal_diameter_m/2 = {radius} m"
             )
@@ -166,8 +168,66 @@ class BearingIn(StrictModel):
         )
 
 
+#: Prefix of an ISO VG grade name the catalogue accepts (``32``, ``VG32``, ``ISO VG 32``), ASCII
+#: only, so that the document's ECMA regex and the validator's regex accept the same strings.
+_ISO_PREFIX = "(?:[Ii][Ss][Oo] ?)?(?:[Vv][Gg] ?)?"
+PAPER_FLUID_NAMES = tuple(fluid.name for fluid in oils.PAPER_FLUIDS)
+
+
+def _grade_pattern(grades: Iterable[int]) -> str:
+    return f"^{_ISO_PREFIX}(?:{'|'.join(map(str, grades))})$"
+
+
+GRADE_PATTERN = f"{_grade_pattern(oils.ISO_VG_GRADES)}|^(?:{'|'.join(PAPER_FLUID_NAMES)})$"
+
+
+def _oil_forms() -> dict[str, Any]:
+    """The accepted forms of an oil as JSON Schema, so that the document states what the
+    validator and the catalogue enforce: a viscosity; an ISO VG grade inside the temperature
+    range of its viscosity law; a paper fluid at the one temperature the paper gives."""
+    by_viscosity = {
+        "title": "OilByViscosity",
+        "required": ["viscosity_pa_s"],
+        "properties": {
+            "viscosity_pa_s": {"type": "number"},
+            "grade": {"type": "null"},
+            "temperature_c": {"type": "null"},
+        },
+    }
+
+    def by_grade(title: str, grade: dict[str, Any], temperature: dict[str, Any]) -> dict[str, Any]:
+        return {
+            "title": title,
+            "required": ["grade", "temperature_c"],
+            "properties": {
+                "viscosity_pa_s": {"type": "null"},
+                "grade": {"type": "string", **grade},
+                "temperature_c": {"type": "number", **temperature},
+            },
+        }
+
+    by_range: dict[tuple[float, float], list[int]] = {}
+    for number in oils.ISO_VG_GRADES:  # grades whose viscosity law has the same range
+        by_range.setdefault(oils.iso_vg(number).temperature_range_c, []).append(number)
+    iso = [
+        by_grade(
+            f"OilByIsoGrade{i}",
+            {"pattern": _grade_pattern(numbers)},
+            {"minimum": lo, "maximum": hi},
+        )
+        for i, ((lo, hi), numbers) in enumerate(by_range.items())
+    ]
+    paper = [
+        by_grade(f"PaperFluid{i}", {"const": f.name}, {"const": f.temperature_c})
+        for i, f in enumerate(oils.PAPER_FLUIDS)
+    ]
+    return {"oneOf": [by_viscosity, *iso, *paper]}
+
+
 class OilIn(StrictModel):
     """The lubricant: either ``viscosity_pa_s`` or an ISO VG ``grade`` at ``temperature_c``."""
+
+    model_config = ConfigDict(json_schema_extra=_oil_forms())
 
     viscosity_pa_s: float | None = Field(
         None,
@@ -176,7 +236,11 @@ class OilIn(StrictModel):
         description="Dynamic viscosity mu [Pa s]",
     )
     grade: str | None = Field(
-        None, min_length=1, max_length=32, description="Oil grade name (see GET /v1/oils)"
+        None,
+        min_length=1,
+        max_length=32,
+        pattern=GRADE_PATTERN,
+        description="Oil grade name (see GET /v1/oils)",
     )
     temperature_c: float | None = Field(
         None, ge=-60, le=400, description="Oil temperature [°C] (with grade)"
@@ -198,10 +262,6 @@ class OilIn(StrictModel):
         """Dynamic viscosity [Pa s], from the oil catalogue when a grade is given."""
         if self.viscosity_pa_s is not None:
             return self.viscosity_pa_s
-        try:
-            oils = importlib.import_module("rjcalc.oils")
-        except ModuleNotFoundError as exc:
-            raise InputError("oil.grade", "oil grades are not available in this build") from exc
         return float(oils.dynamic_viscosity(self.grade, self.temperature_c))
 
 
@@ -242,6 +302,10 @@ class SystemIn(StrictModel):
     bearing: BearingIn
     oil: OilIn
     support: SupportIn
+
+    def has_elastic_element(self) -> bool:
+        """A flexible shaft or elastic supports (what the paper's estimator needs)."""
+        return self.rotor.shaft is not None or isinstance(self.support, ElasticSupport)
 
     def to_core(self) -> System:
         support = self.support.to_core() if isinstance(self.support, ElasticSupport) else None

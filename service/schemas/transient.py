@@ -6,11 +6,11 @@ from collections.abc import Sequence
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from rjcalc.model import rpm_to_rad_s
 
-from .common import MIN_RPM, OutModel, Sanitiser, SpeedRange, StrictModel
+from .common import MIN_RPM, Integer, OutModel, Sanitiser, SpeedRange, StrictModel, relation_error
 from .system import SystemIn
 
 HZ_PER_RAD_S = 1.0 / (2.0 * np.pi)
@@ -31,18 +31,28 @@ SPECTRUM_MAX_ORDER = 4.0
 class TransientRequest(StrictModel):
     """One speed (``speed_rpm``) or a run (``speed`` range, ``direction``): exactly one."""
 
+    # the document states the choice _consistent enforces: exactly one of the two is null
+    model_config = ConfigDict(
+        json_schema_extra={
+            "oneOf": [
+                {"title": "OneSpeed", "properties": {"speed": {"type": "null"}}},
+                {"title": "SpeedRun", "properties": {"speed_rpm": {"type": "null"}}},
+            ]
+        }
+    )
+
     system: SystemIn
     speed_rpm: float | None = Field(None, ge=MIN_RPM, description="One rotor speed [rpm]")
     speed: SpeedRange | None = Field(
         None, description="A quasi-static sweep: each speed starts from the previous end state"
     )
     direction: Literal["up", "down"] = Field("up", description="Sweep direction (with speed)")
-    revolutions: int = Field(200, ge=10, description="Revolutions simulated (per speed)")
-    steady_revolutions: int = Field(
+    revolutions: Integer = Field(200, ge=10, description="Revolutions simulated (per speed)")
+    steady_revolutions: Integer = Field(
         50, ge=2, description="Last revolutions analysed (steady window); < revolutions"
     )
-    samples_per_revolution: int = Field(64, ge=16, le=512, description="Output sampling")
-    max_output_points: int = Field(
+    samples_per_revolution: Integer = Field(64, ge=16, le=512, description="Output sampling")
+    max_output_points: Integer = Field(
         4000, ge=100, le=100_000, description="Time series are decimated to at most this"
     )
 
@@ -51,7 +61,7 @@ class TransientRequest(StrictModel):
         if (self.speed_rpm is None) == (self.speed is None):
             raise ValueError("give exactly one of speed_rpm (one speed) or speed (a sweep)")
         if not self.steady_revolutions < self.revolutions:
-            raise ValueError(
+            raise relation_error(
                 f"steady_revolutions ({self.steady_revolutions}) must be smaller than "
                 f"revolutions ({self.revolutions})"
             )

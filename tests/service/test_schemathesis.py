@@ -1,0 +1,157 @@
+"""Property-based API tests: schemathesis against the app's own OpenAPI document.
+
+Every operation the app documents is fuzzed (no operation list here: a new route is covered as
+it lands), with data valid and invalid against the document (generation mode ``all``; phases
+examples, coverage and fuzzing), and every built-in check on: no server error, response schema,
+status code, content type and headers conformance, invalid data rejected, valid data accepted,
+unsupported methods answered 405 with ``Allow``, ... A failure is a defect of the app or of its
+document, never of the test.
+
+One built-in check is replaced by a stricter-where-it-can version, not dropped:
+``positive_data_acceptance`` expects every request that is valid against the document to be
+accepted. Two kinds of refusal of such a request are part of the contract (DESIGN §5) and cannot
+be written in JSON Schema: a relation between two fields (``start_rpm < stop_rpm``, clearance
+below the journal radius: ``relation_error``) and what this deployment will compute (its point,
+speed and work limits, ``limit_exceeded`` / ``budget_exceeded``), plus physics that has no answer
+(no equilibrium: ``convergence_error`` / ``contact_error``) and catalogue look-ups (an oil grade
+name that is not in the catalogue). :func:`positive_data_accepted` lets exactly those 422s through
+and fails every other refusal of valid data (a pydantic ``missing`` / ``greater_than`` /
+``value_error`` on document-valid input means the document and the code disagree).
+
+Reproducible: a fixed seed, derandomised Hypothesis, no example database. Cheap: the app's limits
+keep each accepted call to milliseconds; anything heavier is refused with 422 before any work
+starts, itself a documented path under test.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any
+
+import hypothesis
+import schemathesis
+from hypothesis import HealthCheck
+from schemathesis.specs.openapi.checks import positive_data_acceptance
+
+from service.config import Settings
+from service.main import create_app
+from service.schemas.common import MIN_RPM, RELATION_ERROR
+from service.schemas.system import MIN_CLEARANCE_M
+
+#: Examples per operation in the fuzzing phase (the coverage phase adds its boundary cases).
+#: 300 took 150 s for the whole file on this 2-core machine (measured, 11 operations).
+MAX_EXAMPLES = int(os.environ.get("RJCALC_SCHEMATHESIS_EXAMPLES", "300"))
+SEED = 20261213
+#: Repairs of generated valid bodies (:func:`_repair_relations`).
+CLEARANCE_RATIO = 1.0e-3  # a typical C/R
+
+#: Limits that keep every accepted call cheap (cost units of about 1 ms).
+CHEAP = Settings(
+    warm_presets=False,
+    work_budget=500.0,
+    job_work_budget=100.0,
+    max_points=20,
+    max_transient_revolutions=50,
+    cache_size=64,
+    log_level="ERROR",
+)
+
+#: 422 ``type``s that may answer a request valid against the document (module docstring).
+SEMANTIC_REFUSALS = frozenset(
+    {
+        RELATION_ERROR,
+        "limit_exceeded",
+        "budget_exceeded",
+        "convergence_error",
+        "contact_error",
+    }
+)
+
+CONFIG = schemathesis.Config.from_dict(
+    {
+        "seed": SEED,
+        "generation": {"mode": "all", "deterministic": True, "database": "none"},
+        "checks": {"enabled": True, "positive_data_acceptance": {"enabled": False}},
+    }
+)
+
+schema = schemathesis.openapi.from_asgi("/openapi.json", create_app(CHEAP), config=CONFIG)
+
+
+@schemathesis.check
+def positive_data_accepted(
+    ctx: schemathesis.CheckContext, response: schemathesis.Response, case: schemathesis.Case
+) -> bool | None:
+    """``positive_data_acceptance``, except for the refusals the contract makes of valid data
+    (module docstring), recognised by their error ``type``."""
+    if response.status_code == 422 and case.meta is not None:
+        if case.meta.generation.mode.is_positive:
+            errors = json.loads(response.content).get("detail", [])
+            if errors and all(e.get("type") in SEMANTIC_REFUSALS for e in errors):
+                return None
+    return positive_data_acceptance(ctx, response, case)
+
+
+def _repair_relations(node: Any) -> None:
+    """Make a body satisfy the relations between fields that JSON Schema cannot state, in
+    place, staying inside every documented bound: so that the fuzzer's valid data reaches the
+    computations instead of being refused for ``start_rpm >= stop_rpm`` nine times in ten.
+    Applied to every object of the body (systems and speed ranges inside any new route too)."""
+    if isinstance(node, list):
+        for item in node:
+            _repair_relations(item)
+        return
+    if not isinstance(node, dict):
+        return
+    for value in node.values():
+        _repair_relations(value)
+    start, stop = node.get("start_rpm"), node.get("stop_rpm")
+    if _numbers(start, stop) and not start < stop:
+        node["start_rpm"], node["stop_rpm"] = min(start, stop), max(start, stop)
+        if not node["start_rpm"] < node["stop_rpm"]:  # equal: widen (without overflow)
+            if node["stop_rpm"] >= 2 * MIN_RPM:
+                node["start_rpm"] = node["stop_rpm"] / 2
+            else:
+                node["stop_rpm"] = node["start_rpm"] + MIN_RPM
+    diameter, clearance = node.get("journal_diameter_m"), node.get("radial_clearance_m")
+    if _numbers(diameter, clearance) and not clearance < diameter / 2:
+        node["radial_clearance_m"] = max(MIN_CLEARANCE_M, CLEARANCE_RATIO * diameter / 2)
+    lower, upper = node.get("lower"), node.get("upper")  # a design variable's bounds
+    if _numbers(lower, upper) and not lower < upper:
+        node["lower"], node["upper"] = _ordered(lower, upper)
+    for key, value in node.items():  # a speed band [a, b] (a < b)
+        if key.endswith("_between_rpm") and isinstance(value, list) and len(value) == 2:
+            if _numbers(*value) and not value[0] < value[1]:
+                node[key] = list(_ordered(*value))
+    revolutions, steady = node.get("revolutions"), node.get("steady_revolutions")
+    if _numbers(revolutions, steady) and not steady < revolutions:
+        node["steady_revolutions"] = max(2, revolutions // 2)
+
+
+def _ordered(a: float, b: float) -> tuple[float, float]:
+    """``(lo, hi)`` with ``lo < hi``, both finite: sorted, and an equal pair split by halving."""
+    lo, hi = min(a, b), max(a, b)
+    if lo < hi:
+        return lo, hi
+    if hi > 0:
+        return hi / 2, hi
+    return (lo, lo / 2) if lo < 0 else (0.0, 1.0)
+
+
+def _numbers(*values: Any) -> bool:
+    return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
+
+
+@schema.parametrize()
+@hypothesis.settings(
+    max_examples=MAX_EXAMPLES,
+    deadline=None,  # most calls take ~1 ms, a few accepted HBM/transient ones ~100 ms
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
+def test_api_conforms_to_its_openapi(case: schemathesis.Case) -> None:
+    if case.meta is not None and case.meta.generation.mode.is_positive:
+        _repair_relations(case.body)
+    case.call_and_validate(additional_checks=[positive_data_accepted])
