@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -58,13 +59,15 @@ BAR_BASE, BAR_STEP = 0.015, 0.018  # self-excited bars: height of the first, spa
 #: at 12000 rpm elastic, 1.5 s left the amplitude 17 % high and 5 s settles it to 0.01 %; the
 #: rigid whip orbits grow slowly (at 12000 rpm 5 s left them 8 % low, 7.5 s 0.9 %).
 TRANSIENT_POINTS = {
+    # the printed orbit's instability is slow at 3000 rpm (e-folding ~40 s): 20 s show that the
+    # run settles near it first; at 12000 rpm (e-folding ~3 s) 5 s show the growth
     "paper-as-printed": (
-        ("elastic", 3000.0, 5.0),
+        ("elastic", 3000.0, 20.0),
         ("elastic", 12000.0, 5.0),
         ("rigid", 6000.0, 5.0),
     ),
     "paper-interpreted": (
-        ("elastic", 1300.0, 5.0),
+        ("elastic", 1300.0, 12.0),  # 5 s left the whirl still growing (5 % in the window)
         ("elastic", 5000.0, 5.0),
         ("elastic", 12000.0, 5.0),
         ("elastic", 18000.0, 5.0),
@@ -74,6 +77,10 @@ TRANSIENT_POINTS = {
     ),
 }
 MIN_REVOLUTIONS = 120  # at least this many, whatever the simulated time
+#: A run counts as settled when its disk orbit radius changes by less than this between the two
+#: halves of the steady window (a growing or decaying orbit changes by far more: 1.5 s at
+#: 12000 rpm left a 17 % error that was still decaying).
+SETTLED_RTOL = 0.01
 WORKERS = 2  # time integrations run in parallel (the machine has 2 cores)
 COLOURS = (
     "tab:red",
@@ -311,6 +318,18 @@ def paper_estimate(system: rj.System, speeds: np.ndarray):
         return None
 
 
+def steady_growth(run) -> float:
+    """Relative change of the disk orbit radius ``max |z - mean z|`` from the first to the second
+    half of the run's steady window (NaN when the window has too few samples)."""
+    z = run.rotor_xy[0, run.steady] + 1j * run.rotor_xy[1, run.steady]
+    half = z.size // 2
+    if half < 2:
+        return math.nan
+    first, second = z[:half], z[half:]
+    radius = [np.max(np.abs(w - w.mean())) for w in (first, second)]
+    return float(radius[1] / radius[0] - 1.0)
+
+
 def transient_point(args: tuple[str, str, float, float]) -> dict:
     """One time integration of Fig. 3 (in a worker process): preset, mounting, rpm, seconds."""
     preset, mounting, rpm, seconds = args
@@ -327,6 +346,8 @@ def transient_point(args: tuple[str, str, float, float]) -> dict:
         "dominant_frequency_ratio": round(run.dominant_frequency_ratio, 3),
         "whirl_frequency_ratio": round(run.whirl_frequency_ratio, 3),
         "regime": run.regime,
+        "steady_window_growth": round(steady_growth(run), 4),
+        "settled": run.status == 0 and abs(steady_growth(run)) < SETTLED_RTOL,
         "status": run.status,
         "message": run.message,
         "revolutions": revolutions,
@@ -382,6 +403,17 @@ def draw_curve(ax, afc: rj.CircularAfc, quantity: str, colour: str, label: str, 
     ax.plot(rpm, np.where(orbitless, level, np.nan), alpha=0.3, solid_capstyle="butt", **bar)
 
 
+TRANSIENT_MARKERS = {
+    "synchronous": ("o", "settled, synchronous"),
+    "self_excited": ("s", "settled, self-excited"),
+    "unsettled": ("^", "growing or near contact"),
+}
+
+
+def _transient_marker(point: dict) -> str:
+    return TRANSIENT_MARKERS[point["regime"] if point["settled"] else "unsettled"][0]
+
+
 def draw_figure(fig_spec: Figure, preset: str, curves, extras, out: Path) -> Path:
     """One PNG: ``curves`` = [(label, afc)], ``extras`` = (paper estimates, transient points)."""
     fig, ax = plt.subplots(figsize=FIGURE_SIZE_IN)
@@ -409,14 +441,14 @@ def draw_figure(fig_spec: Figure, preset: str, curves, extras, out: Path) -> Pat
         )
     if transients:
         for point in transients:
-            colour = MOUNTING_COLOURS[point["mounting"]]
-            marker = "o" if point["regime"] == "synchronous" else "s"
             amp = point[f"{fig_spec.quantity}_amplitude_um"]
             if amp:
+                marker = _transient_marker(point)
+                colour = MOUNTING_COLOURS[point["mounting"]]
                 ax.plot(point["speed_rpm"], amp, marker, mfc="none", mec=colour, ms=8, mew=1.5)
         handles += [
-            Line2D([], [], ls="", marker="o", mfc="none", mec="k", label="transient, synchronous"),
-            Line2D([], [], ls="", marker="s", mfc="none", mec="k", label="transient, not sync."),
+            Line2D([], [], ls="", marker=m, mfc="none", mec="k", label=f"transient, {text}")
+            for m, text in TRANSIENT_MARKERS.values()
         ]
     ax.set_yscale("log")
     ax.set_xlim(0.0, STOP_RPM)
