@@ -82,13 +82,8 @@ MIN_REVOLUTIONS = 120  # at least this many, whatever the simulated time
 #: 12000 rpm left a 17 % error that was still decaying).
 SETTLED_RTOL = 0.01
 WORKERS = 2  # time integrations run in parallel (the machine has 2 cores)
-COLOURS = (
-    "tab:red",
-    "tab:orange",
-    "tab:green",
-    "tab:blue",
-    "black",
-)  # paper: red first, black last
+#: Colours of the swept values, in order; the paper draws the first red and the last black.
+COLOURS = ("tab:red", "tab:orange", "tab:green", "tab:blue", "black")
 MOUNTING_COLOURS = {"rigid": "tab:red", "elastic": "tab:blue"}  # as the paper's Fig. 3
 
 
