@@ -34,25 +34,18 @@ def _is_png(path: Path) -> bool:
 
 def test_quick_mode_regenerates_fig3(tmp_path: Path) -> None:
     subprocess.run(
-        [
-            sys.executable,
-            str(SCRIPT),
-            "--quick",
-            "--preset",
-            "paper-interpreted",
-            "--out",
-            tmp_path,
-        ],
+        [sys.executable, str(SCRIPT), "--quick", "--preset", "all", "--out", tmp_path],
         check=True,
         cwd=ROOT,
         timeout=120,
         env={**os.environ, "OPENBLAS_NUM_THREADS": "1"},
     )
-    figure = tmp_path / "paper-interpreted" / "fig03.png"
-    assert figure.is_file()
-    assert _is_png(figure)
-    assert figure.stat().st_size > MIN_PNG_BYTES
-    assert (tmp_path / "paper-interpreted" / "summary.json").is_file()
+    for preset in PRESETS:
+        figure = tmp_path / preset / "fig03.png"
+        assert figure.is_file()
+        assert _is_png(figure)
+        assert figure.stat().st_size > MIN_PNG_BYTES
+        assert (tmp_path / preset / "summary.json").is_file()
 
 
 @pytest.mark.parametrize("preset", PRESETS)
