@@ -14,7 +14,7 @@ LOCK := requirements/service.lock
 LOCK_VENV := .lock-venv
 LINTED := $(wildcard src service tests benchmarks examples scripts)
 
-.PHONY: install serve test lint format browser openapi lock bench clean
+.PHONY: install serve test lint format browser openapi lock bench paper clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -78,6 +78,10 @@ lock:
 
 bench: install
 	$(BIN)/python benchmarks/run.py
+
+# The paper's Figs 3-13 for both paper presets, and the numbers of examples/paper/REPORT.md.
+paper: install
+	$(BIN)/python examples/paper/make_figures.py
 
 clean:
 	rm -rf $(VENV) $(LOCK_VENV) .pytest_cache build *.egg-info src/*.egg-info
