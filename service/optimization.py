@@ -50,6 +50,7 @@ from rjcalc.optimize import Evaluation, Variable, minimize_design
 from . import analyses, sweep
 from .jobs import JobContext
 from .schemas.afc import AfcRequest, AfcResponse
+from .schemas.common import RELATION_ERROR
 from .schemas.jobs import PointError
 from .schemas.optimize import (
     CandidateAnalysis,
@@ -88,7 +89,7 @@ OBJECTIVE_FIELDS = {
 def _invalid(loc: Sequence[str | int], msg: str) -> RequestValidationError:
     """A 422 of a relation the document cannot state (a bound against its field's range, the
     band against the speed range, ...)."""
-    return RequestValidationError([{"loc": ("body", *loc), "msg": msg, "type": "value_error"}])
+    return RequestValidationError([{"loc": ("body", *loc), "msg": msg, "type": RELATION_ERROR}])
 
 
 def with_values(system: SystemIn, changes: Sequence[tuple[str, Value]]) -> SystemIn:

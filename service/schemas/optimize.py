@@ -13,7 +13,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Discriminator, Field, Tag, model_validator
 
 from .afc import AfcResponse, HbmOptions, Method, TransientOptions
-from .common import OutModel, SpeedRange, StrictModel
+from .common import Integer, OutModel, SpeedRange, StrictModel, relation_error
 from .jobs import JobOut, PointError
 from .stability import StabilityResponse
 from .system import SystemIn
@@ -50,9 +50,9 @@ class RangeVariable(StrictModel):
     @model_validator(mode="after")
     def _ordered(self) -> RangeVariable:
         if not self.lower < self.upper:
-            raise ValueError(f"upper ({self.upper}) must be greater than lower ({self.lower})")
+            raise relation_error(f"upper ({self.upper}) must be greater than lower ({self.lower})")
         if self.scale == "log" and self.lower <= 0:
-            raise ValueError(f"scale log needs lower > 0, got {self.lower}")
+            raise relation_error(f"scale log needs lower > 0, got {self.lower}")
         return self
 
 
@@ -76,10 +76,10 @@ class ChoiceVariable(StrictModel):
     @model_validator(mode="after")
     def _distinct(self) -> ChoiceVariable:
         if len(set(self.values)) != len(self.values):
-            raise ValueError("values must not repeat")
+            raise relation_error("values must not repeat")
         grade = self.path == "system.oil.grade"
         if grade != all(isinstance(v, str) for v in self.values):
-            raise ValueError(
+            raise relation_error(
                 "system.oil.grade takes grade names (strings), the other paths numbers"
             )
         return self
@@ -134,7 +134,7 @@ class Constraints(StrictModel):
     def _interval(self) -> Constraints:
         band = self.no_self_excited_between_rpm
         if band is not None and not band[0] < band[1]:
-            raise ValueError(f"no_self_excited_between_rpm needs a < b, got {band}")
+            raise relation_error(f"no_self_excited_between_rpm needs a < b, got {band}")
         return self
 
     def names(self) -> list[str]:
@@ -145,11 +145,11 @@ class Constraints(StrictModel):
 class OptimizerOptions(StrictModel):
     """Differential evolution settings (scipy.optimize.differential_evolution)."""
 
-    seed: int = Field(0, ge=0, le=2**32 - 1, description="Random seed: same seed, same run")
-    max_generations: int = Field(
+    seed: Integer = Field(0, ge=0, le=2**32 - 1, description="Random seed: same seed, same run")
+    max_generations: Integer = Field(
         20, ge=1, le=1000, description="Generations after the initial population"
     )
-    population: int = Field(
+    population: Integer = Field(
         10, ge=5, le=200, description="Designs per generation (evaluated in parallel)"
     )
     tolerance: float = Field(
@@ -184,7 +184,7 @@ class OptimizeRequest(StrictModel):
     def _distinct_paths(self) -> OptimizeRequest:
         paths = [v.path for v in self.variables]
         if len(set(paths)) != len(paths):
-            raise ValueError(f"each path may be varied once, got {paths}")
+            raise relation_error(f"each path may be varied once, got {paths}")
         return self
 
 

@@ -276,7 +276,7 @@ def test_empty_and_inverted_ranges_are_refused(client: TestClient) -> None:
         error = refused(client, body)
         assert error["loc"][:3] == ["body", "variables", 0]
         assert "must be greater than lower" in error["msg"]
-        assert error["type"] in ("value_error", "relation_error")
+        assert error["type"] == "relation_error"  # what JSON Schema cannot state
 
 
 def test_bound_outside_the_fields_range_is_refused(client: TestClient) -> None:
