@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections import Counter
 from typing import Any
 
 import hypothesis
@@ -40,8 +41,9 @@ from service.schemas.common import MIN_RPM, RELATION_ERROR
 from service.schemas.system import MIN_CLEARANCE_M
 
 #: Examples per operation in the fuzzing phase (the coverage phase adds its boundary cases).
-#: 300 took 150 s for the whole file on this 2-core machine (measured, 11 operations).
-MAX_EXAMPLES = int(os.environ.get("RJCALC_SCHEMATHESIS_EXAMPLES", "300"))
+#: Measured on this 2-core machine (load average ~4 from other work): 300 -> 55 s, 500 -> 83 s
+#: for the whole file (17 operations); RJCALC_SCHEMATHESIS_EXAMPLES overrides it.
+MAX_EXAMPLES = int(os.environ.get("RJCALC_SCHEMATHESIS_EXAMPLES", "500"))
 SEED = 20261213
 #: Repairs of generated valid bodies (:func:`_repair_relations`).
 CLEARANCE_RATIO = 1.0e-3  # a typical C/R
@@ -154,4 +156,28 @@ def _numbers(*values: Any) -> bool:
 def test_api_conforms_to_its_openapi(case: schemathesis.Case) -> None:
     if case.meta is not None and case.meta.generation.mode.is_positive:
         _repair_relations(case.body)
-    case.call_and_validate(additional_checks=[positive_data_accepted])
+    response = case.call_and_validate(additional_checks=[positive_data_accepted])
+    if response.status_code == 200:
+        # the other documented representations of the same result, rendered from the cache:
+        # CSV for every result the fuzzer reaches, the plots (~0.1 s each) for the first few
+        plots = PLOTTED[case.operation.label] < PLOTS_PER_OPERATION
+        PLOTTED[case.operation.label] += plots
+        for media in _other_representations(case):
+            if media.startswith("image/") and not plots:
+                continue
+            again = case.call(headers={"Accept": media})
+            case.validate_response(again, headers={"Accept": media})
+            assert again.status_code == 200, again.text
+            base = media.split(";")[0]
+            assert again.headers["content-type"][0].split(";")[0] == base
+            assert again.content, f"empty {media} body"
+
+
+PLOTS_PER_OPERATION = 8
+PLOTTED: Counter[str] = Counter()
+
+
+def _other_representations(case: schemathesis.Case) -> list[str]:
+    """Media types the operation documents for 200 besides JSON."""
+    content = case.operation.definition.raw.get("responses", {}).get("200", {}).get("content", {})
+    return [media for media in content if media != "application/json"]
