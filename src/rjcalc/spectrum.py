@@ -148,3 +148,21 @@ def orbit_amplitude(xy: np.ndarray) -> float:
     curvature = lo - 2.0 * mid + hi  # <= 0: mid is the largest; vertex within half a sample
     peak = mid if curvature >= 0.0 else mid - 0.125 * (hi - lo) ** 2 / curvature
     return float(math.sqrt(peak))
+
+
+def orbit_change(xy: np.ndarray, samples_per_revolution: int) -> float:
+    """How far an orbit (2, n) sampled uniformly in spin is from steady: the larger change,
+    between its first and its last ``R // 2`` whole revolutions (R revolutions in the window),
+    of its amplitude (:func:`orbit_amplitude`) and of its centre ``mean z``, over the amplitude
+    of the whole window (relative). Whole revolutions, so that a spin-periodic orbit gives ~0;
+    a start transient still dying out, or a slow drift (a soft support mode far below the spin,
+    which a spectrum of the window puts in its mean), show up here even when the spectrum calls
+    the motion synchronous. 0 with fewer than two revolutions."""
+    half = (xy.shape[1] // samples_per_revolution // 2) * samples_per_revolution
+    whole = orbit_amplitude(xy)
+    if half == 0 or whole == 0.0:
+        return 0.0
+    first, second = xy[:, :half], xy[:, -half:]
+    amplitude = abs(orbit_amplitude(second) - orbit_amplitude(first))
+    centre = float(np.hypot(*(second.mean(axis=1) - first.mean(axis=1))))
+    return max(amplitude, centre) / whole

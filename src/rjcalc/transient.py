@@ -48,7 +48,14 @@ from .equilibrium import static_equilibrium
 from .errors import ContactError, ConvergenceError, InputError
 from .film import ECCENTRICITY_LIMIT, film_force
 from .model import System
-from .spectrum import Spectrum, harmonic_mask, nonperiodic_trend, orbit_amplitude, orbit_spectrum
+from .spectrum import (
+    Spectrum,
+    harmonic_mask,
+    nonperiodic_trend,
+    orbit_amplitude,
+    orbit_change,
+    orbit_spectrum,
+)
 
 #: Solver classes offered by :func:`simulate` (scipy.integrate).
 METHODS = {
@@ -305,7 +312,9 @@ class TransientResult:
     ``whirl_frequency_ratio`` the largest non-synchronous peak / spin (0 when the
     non-synchronous content is below ``SELF_EXCITED_AMPLITUDE * C`` rms);
     ``subsynchronous_fraction`` the share of the spectral *energy* with ``|nu| < 0.9 omega``;
-    ``nonsynchronous_fraction`` the share outside ``|nu - k omega| <= 0.05 omega`` (k integer).
+    ``nonsynchronous_fraction`` the share outside ``|nu - k omega| <= 0.05 omega`` (k integer);
+    ``steady_change`` how far the disk orbit still changes over the window
+    (:func:`~rjcalc.spectrum.orbit_change`, relative: ~1e-6 for a settled orbit).
 
     ``regime``: ``"near_contact"`` if the run stopped at ``eps = film.ECCENTRICITY_LIMIT`` (or a
     trial stage touched the wall); else ``"self_excited"`` if the non-synchronous share exceeds
@@ -332,6 +341,7 @@ class TransientResult:
     whirl_frequency_ratio: float
     subsynchronous_fraction: float
     nonsynchronous_fraction: float
+    steady_change: float
     regime: str
     final_state: np.ndarray
     final_time: float
@@ -611,6 +621,7 @@ def _summarise(
         whirl_frequency_ratio=spectrum.peak(~synchronous)[0] / omega if whirl_present else 0.0,
         subsynchronous_fraction=spectrum.energy_share(subsynchronous),
         nonsynchronous_fraction=nonsynchronous_fraction,
+        steady_change=orbit_change(rotor[:, uniform], samples_per_revolution),
         regime=regime,
         final_state=final,
         final_time=float(t[-1]) if final_time is None else final_time,

@@ -26,7 +26,7 @@ from rjcalc.equilibrium import static_equilibrium
 from rjcalc.errors import InputError
 from rjcalc.film import ECCENTRICITY_LIMIT, film_coefficients, film_force, film_force_polar
 from rjcalc.model import FILM_MODELS, STANDARD_GRAVITY, Bearing, Rotor, Support, System
-from rjcalc.spectrum import harmonic_mask, nonperiodic_trend, orbit_spectrum
+from rjcalc.spectrum import harmonic_mask, nonperiodic_trend, orbit_change, orbit_spectrum
 from rjcalc.transient import Equations, ramp, simulate, sweep
 
 MU = 0.02  # Pa s
@@ -84,6 +84,25 @@ def test_nonperiodic_trend_measures_the_decay_of_the_whirl_only():
     xy = np.array([(periodic + whirl).real, (periodic + whirl).imag])
     half_length = (spr * (revs - 1) // 2) * (t[1] - t[0])
     assert_allclose(nonperiodic_trend(xy, spr), math.exp(-sigma * half_length), rtol=1e-3)
+
+
+def test_orbit_change_sees_amplitude_and_centre_changes_between_the_halves():
+    # Whole revolutions of exact circles (a sample at angle 0 each revolution), so the closed
+    # forms hold to rounding: a steady circle -> 0; radius r1 then r2 -> |r2 - r1| / max(r1, r2);
+    # centre 0 then c (along x) -> |c| / (r + |c| / 2) (the window's amplitude about its mean
+    # c / 2 is r + |c| / 2, reached at a sample). rtol 1e-12: nothing but rounding.
+    spr, revs = 64, 10
+    phase = np.exp(2j * np.pi * np.arange(spr * revs) / spr)
+    half = spr * revs // 2
+
+    def xy(z: np.ndarray) -> np.ndarray:
+        return np.array([z.real, z.imag])
+
+    assert orbit_change(xy(2.0 * phase), spr) < 1e-12
+    radii = np.where(np.arange(phase.size) < half, 2.0, 2.5)
+    assert_allclose(orbit_change(xy(radii * phase), spr), 0.5 / 2.5, rtol=1e-12)
+    centre = np.where(np.arange(phase.size) < half, 0.0, 0.4)
+    assert_allclose(orbit_change(xy(2.0 * phase + centre), spr), 0.4 / 2.2, rtol=1e-12)
 
 
 # --- exact circular orbit of a vertical rotor ----------------------------------------------------
