@@ -10,11 +10,12 @@ BIN := $(VENV)/bin
 PORT ?= 8000
 HOST ?= 127.0.0.1
 CHROMIUM := /usr/bin/chromium
+WRK := /usr/bin/wrk
 LOCK := requirements/service.lock
 LOCK_VENV := .lock-venv
 LINTED := $(wildcard src service tests benchmarks examples scripts)
 
-.PHONY: install serve test lint format browser openapi lock bench paper clean
+.PHONY: install serve test lint format browser wrk openapi lock bench load paper clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -50,6 +51,20 @@ browser:
 		echo "browser:     sudo apt-get install -y chromium" >&2; \
 	fi
 
+# The load script (benchmarks/load.py) and its smoke test drive Debian's wrk. As root we install
+# it; otherwise we say so, and they fail (they never skip) until someone installs it.
+wrk:
+	@if [ -x $(WRK) ]; then \
+		echo "wrk: $(WRK) present"; \
+	elif [ "$$(id -u)" = 0 ]; then \
+		echo "wrk: installing Debian's wrk for benchmarks/load.py"; \
+		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q wrk; \
+	else \
+		echo "wrk: $(WRK) is missing and we are not root, so it is NOT installed;" >&2; \
+		echo "wrk: benchmarks/load.py and tests/benchmarks/ will FAIL until you run" >&2; \
+		echo "wrk:     sudo apt-get install -y wrk" >&2; \
+	fi
+
 lint: install
 	$(BIN)/ruff check $(LINTED)
 	$(BIN)/ruff format --check $(LINTED)
@@ -58,7 +73,7 @@ format: install
 	$(BIN)/ruff check --fix $(LINTED)
 	$(BIN)/ruff format $(LINTED)
 
-test: install browser lint
+test: install browser wrk lint
 	$(BIN)/python -m pytest
 
 # openapi/openapi.json is a checked-in artefact; tests/service/test_openapi_is_current.py fails on drift.
@@ -76,8 +91,15 @@ lock:
 	  $(LOCK_VENV)/bin/python -m pip freeze --exclude rjcalc; } > $(LOCK)
 	rm -rf $(LOCK_VENV)
 
+# `make bench BENCH_ARGS=--quick` (under a minute), `BENCH_ARGS="--output FILE"` also writes it.
+BENCH_ARGS ?=
 bench: install
-	$(BIN)/python benchmarks/run.py
+	$(BIN)/python benchmarks/run.py $(BENCH_ARGS)
+
+# wrk on 127.0.0.1 against a server the script starts: cached and uncached AFC.
+LOAD_ARGS ?=
+load: install wrk
+	$(BIN)/python benchmarks/load.py $(LOAD_ARGS)
 
 # The paper's Figs 3-13 for both paper presets, and the numbers of examples/paper/REPORT.md.
 paper: install
