@@ -134,9 +134,9 @@ def test_speed_bounds(client: TestClient) -> None:
 
 
 def test_core_input_error_names_the_api_field(client: TestClient) -> None:
-    # an oil grade needs the oil catalogue; an unknown grade is refused by the core by name
+    # a grade's viscosity law holds over a temperature range the core checks: refused by name
     body = {
-        "system": system(HORIZONTAL_RIGID, oil={"grade": "VG-unknown", "temperature_c": 40}),
+        "system": system(HORIZONTAL_RIGID, oil={"grade": "VG 32", "temperature_c": 300}),
         "speed_rpm": 3000,
     }
     response = client.post("/v1/bearing", json=body)

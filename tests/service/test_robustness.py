@@ -24,6 +24,9 @@ from service.main import create_app
 #: A small budget (cost units ~ 1 ms) keeps random valid requests cheap: anything heavier is
 #: refused with 422 before work starts, which is itself a path under test.
 FUZZ_BUDGET = 50.0
+#: Deliberate refusals of a valid preset request: no equilibrium, the core's own checks, a method
+#: that does not fit the machine (method=paper on a rigid rotor in rigid supports).
+REFUSALS = {"contact_error", "input_error", "convergence_error", "relation_error"}
 FUZZ_EXAMPLES = int(os.environ.get("RJCALC_FUZZ_EXAMPLES", "150"))
 
 
@@ -122,8 +125,7 @@ def test_every_preset_through_every_analysis(client: TestClient, name: str) -> N
         assert response.status_code in (200, 422), (route, response.text)
         parsed = strict_json(response.text)
         if response.status_code == 422:
-            assert parsed["detail"][0]["type"] in {"contact_error", "input_error",
-                                                   "convergence_error"}  # fmt: skip
+            assert parsed["detail"][0]["type"] in REFUSALS
 
 
 def test_readiness_waits_for_the_warm_up(monkeypatch: pytest.MonkeyPatch) -> None:
