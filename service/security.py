@@ -27,11 +27,13 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 from .config import Settings
 
 API_KEY_HEADER = "x-api-key"
-EXEMPT_PATHS = frozenset({"/livez", "/readyz", "/openapi.json"})
-EXEMPT_PREFIXES = ("/docs",)
+EXEMPT_PATHS = frozenset({"/livez", "/readyz", "/openapi.json", "/docs"})
+EXEMPT_PREFIXES = ("/docs/",)
 #: Headers a browser page may read from a cross-origin answer.
 EXPOSED_HEADERS = ("ETag", "X-Cache", "X-Request-ID", "Location", "Retry-After")
 CORS_MAX_AGE_S = 600
+#: The common error body (service.schemas.common.ErrorBody; every analysis route documents it).
+ERROR_BODY_REF = "#/components/schemas/ErrorBody"
 SCHEMES = {
     "ApiKeyHeader": {"type": "apiKey", "in": "header", "name": "X-API-Key"},
     "BearerAuth": {"type": "http", "scheme": "bearer"},
@@ -119,7 +121,8 @@ def document(schema: dict[str, Any]) -> dict[str, Any]:
         for operation in operations.values():
             operation["security"] = [{}, *({name: []} for name in SCHEMES)]
             operation.setdefault("responses", {})["401"] = {
-                "description": "An API key is configured and the request has no valid one"
+                "description": "An API key is configured and the request has no valid one",
+                "content": {"application/json": {"schema": {"$ref": ERROR_BODY_REF}}},
             }
     return schema
 
