@@ -1,10 +1,11 @@
 """Background warm-up: the presets' AFC and stability go into the cache at start-up.
 
 :func:`start` runs every job of :func:`service.analyses.preset_jobs` once through the engine
-(so later requests for a preset are cache hits), from one daemon thread that keeps every worker
-process busy (one job per worker at a time, the cheap ones first), then sets ``engine.ready``
-(``/readyz`` answers 200 from then on). A job that fails is logged and listed in
-``engine.warm_failures``; so is a warm-up still running after ``settings.warm_timeout_s``:
+(so later requests for a preset are cache hits), from one daemon thread that keeps all worker
+processes but one busy (one job per worker at a time, the cheap ones first: the free worker
+serves requests meanwhile, which would otherwise queue behind long preset AFCs), then sets
+``engine.ready`` (``/readyz`` answers 200 from then on). A job that fails is logged and listed
+in ``engine.warm_failures``; so is a warm-up still running after ``settings.warm_timeout_s``:
 readiness then stops waiting for it (the jobs go on in the background), so one slow preset
 cannot keep the service unready forever.
 """
@@ -34,7 +35,8 @@ class Warmup:
 
     def _run(self) -> None:
         jobs = analyses.preset_jobs() if self.engine.settings.warm_presets else []
-        with ThreadPoolExecutor(self.engine.workers.size, "rjcalc-warmup") as executor:
+        parallel = max(1, self.engine.workers.size - 1)
+        with ThreadPoolExecutor(parallel, "rjcalc-warmup") as executor:
             list(executor.map(self._warm, jobs))
         if self._stopping.is_set():
             return
