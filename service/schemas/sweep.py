@@ -15,7 +15,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .afc import AfcResponse, HbmOptions, Method, TransientOptions, ZonesResponse
-from .common import OutModel, SpeedRange, StrictModel
+from .common import Integer, OutModel, SpeedRange, StrictModel
 from .jobs import JobOut, PointError
 from .stability import StabilityResponse
 from .system import SystemIn
@@ -74,7 +74,9 @@ class SweepRange(StrictModel):
 
     start: float
     stop: float
-    points: int = Field(ge=1, le=MAX_SWEEP_VALUES, description="Number of values (1: start only)")
+    points: Integer = Field(
+        ge=1, le=MAX_SWEEP_VALUES, description="Number of values (1: start only)"
+    )
     scale: Literal["linear", "log"] = "linear"
 
     @model_validator(mode="after")
