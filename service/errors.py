@@ -23,6 +23,7 @@ from collections.abc import Callable
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from rjcalc.errors import ContactError, ConvergenceError, InputError, RjcalcError
 
@@ -192,6 +193,27 @@ def _busy(request: Request, exc: Exception) -> JSONResponse:
     return response
 
 
+#: ``type`` of the errors Starlette and FastAPI raise themselves, by status.
+_HTTP_TYPES = {
+    400: "malformed_body",
+    404: "not_found",
+    405: "method_not_allowed",
+    413: "body_too_large",
+}
+
+
+def _http(request: Request, exc: Exception) -> JSONResponse:
+    """Starlette's own errors (unknown path, wrong method, unparsable body) in the common
+    shape, keeping their headers (``Allow`` on a 405)."""
+    assert isinstance(exc, StarletteHTTPException)
+    kind = _HTTP_TYPES.get(exc.status_code, "http_error")
+    response = error_response(
+        request, exc.status_code, [{"loc": [], "msg": str(exc.detail), "type": kind}]
+    )
+    response.headers.update(exc.headers or {})
+    return response
+
+
 def internal_error(request_id_value: str | None) -> JSONResponse:
     """The answer to a bug: 500 without internals (the middleware logs the traceback)."""
     return JSONResponse(
@@ -208,6 +230,7 @@ def internal_error(request_id_value: str | None) -> JSONResponse:
 def install(app: FastAPI) -> None:
     """Register the handlers on ``app`` (most specific first)."""
     app.add_exception_handler(RequestValidationError, _validation)
+    app.add_exception_handler(StarletteHTTPException, _http)
     app.add_exception_handler(LimitExceeded, _answer(422))
     app.add_exception_handler(NotFound, _answer(404))
     app.add_exception_handler(DeadlineExceeded, _answer(504))
