@@ -92,10 +92,10 @@ class SweepParameter(StrictModel):
     model_config = ConfigDict(
         json_schema_extra={
             "oneOf": [
-                {"title": "ByValues", "required": ["values"],
-                 "properties": {"values": {"type": "array"}, "range": {"type": "null"}}},
-                {"title": "ByRange", "required": ["range"],
-                 "properties": {"range": {"type": "object"}, "values": {"type": "null"}}},
+                # exactly one of values / range (a "required" here made openapi-python-client
+                # drop the operation: each branch only says which of the two is null)
+                {"title": "ByValues", "properties": {"range": {"type": "null"}}},
+                {"title": "ByRange", "properties": {"values": {"type": "null"}}},
             ]
         }
     )  # fmt: skip
