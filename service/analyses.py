@@ -342,15 +342,30 @@ def transient_cost(request: TransientRequest) -> float:
     return TRANSIENT_COST_PER_REVOLUTION * request.revolutions * speeds
 
 
+#: A synchronous run whose orbit still changes by more than this over the steady window
+#: (``steady_change``, relative) is not settled: twice the 0.5 % agreement the fast methods are
+#: held to, so that a warned-of run is one whose amplitude cannot serve as a reference.
+SETTLED_CHANGE = 0.01
+
+
 def unsettled_warning(result: Any) -> list[str]:
-    """A run called synchronous whose steady window still carries a large non-synchronous share
-    is a start transient that has not died out (the regime rule of :mod:`rjcalc.transient`
-    calls decaying content synchronous): its amplitudes are not yet the steady ones."""
-    share = result.nonsynchronous_fraction
-    if result.regime == "synchronous" and share > transient.SELF_EXCITED_SHARE:
+    """A run called synchronous whose steady window still carries a large non-synchronous share,
+    or whose orbit still changes over the window (a slow drift, e.g. of a soft support, that the
+    spectrum puts in its mean), is a start transient that has not died out (the regime rule of
+    :mod:`rjcalc.transient` calls decaying content synchronous): its amplitudes are not yet the
+    steady ones."""
+    if result.regime != "synchronous":
+        return []
+    share, change = result.nonsynchronous_fraction, result.steady_change
+    if share > transient.SELF_EXCITED_SHARE:
         return [
             f"not settled: {share:.0%} of the steady window's motion is non-synchronous and "
             "decaying; amplitudes are not steady yet: simulate more revolutions"
+        ]
+    if change > SETTLED_CHANGE:
+        return [
+            f"not settled: the orbit still changes by {change:.1%} over the steady window; "
+            "amplitudes are not steady yet: simulate more revolutions"
         ]
     return []
 

@@ -23,6 +23,7 @@ _SCALARS = (
     ("max_eccentricity_ratio", "max_eccentricity_ratio"),
     ("dominant_frequency_ratio", "dominant_frequency_ratio"),
     ("subsynchronous_fraction", "subsynchronous_fraction"),
+    ("steady_change", "steady_change"),
 )
 #: Spectrum lines kept: |frequency| up to this many times the spin (higher content is tiny).
 SPECTRUM_MAX_ORDER = 4.0
@@ -104,6 +105,7 @@ class SweepOut(OutModel):
     max_eccentricity_ratio: list[float | None]
     dominant_frequency_ratio: list[float | None]
     subsynchronous_fraction: list[float | None]
+    steady_change: list[float | None]
     regime: list[Literal["synchronous", "self_excited", "near_contact"]]
 
 
@@ -118,6 +120,11 @@ class TransientResponse(OutModel):
     dominant_frequency_ratio: float | None = Field(description="Largest spectral peak / spin")
     subsynchronous_fraction: float | None = Field(
         description="Share of spectral energy below 0.9x spin"
+    )
+    steady_change: float | None = Field(
+        description="How much the disk orbit still changes over the steady window: the larger "
+        "change of its amplitude and of its centre between the window's halves, over its "
+        "amplitude (~1e-6 when settled; above 0.01 the response carries a not-settled warning)"
     )
     regime: Literal["synchronous", "self_excited", "near_contact"]
     time_series: TimeSeries | None = Field(description="Decimated orbit (null for a sweep)")
@@ -233,5 +240,6 @@ def _sweep(sweep: Any, clean: Sanitiser) -> SweepOut:
         max_eccentricity_ratio=col("max_eccentricity_ratio", sweep.max_eccentricity_ratio),
         dominant_frequency_ratio=col("dominant_frequency_ratio", sweep.dominant_frequency_ratio),
         subsynchronous_fraction=col("subsynchronous_fraction", sweep.subsynchronous_fraction),
+        steady_change=col("steady_change", sweep.steady_change),
         regime=[str(r) for r in sweep.regime],  # type: ignore[misc]
     )

@@ -643,8 +643,9 @@ class TransientSweep:
 
     speed (n,) [rad/s] in integration order; ``rotor_amplitude``, ``journal_amplitude``,
     ``support_amplitude`` (n,) [m]; ``max_eccentricity_ratio``, ``dominant_frequency_ratio``,
-    ``whirl_frequency_ratio``, ``subsynchronous_fraction`` (n,); ``regime`` (n,) str and
-    ``status`` (n,) int as in :class:`TransientResult`; ``direction``; ``nfev`` in total.
+    ``whirl_frequency_ratio``, ``subsynchronous_fraction``, ``steady_change`` (n,); ``regime``
+    (n,) str and ``status`` (n,) int as in :class:`TransientResult`; ``direction``; ``nfev`` in
+    total.
     """
 
     speed: np.ndarray
@@ -655,6 +656,7 @@ class TransientSweep:
     dominant_frequency_ratio: np.ndarray
     whirl_frequency_ratio: np.ndarray
     subsynchronous_fraction: np.ndarray
+    steady_change: np.ndarray
     regime: np.ndarray
     status: np.ndarray
     direction: str
@@ -669,6 +671,7 @@ _SWEEP_FIELDS = (
     "dominant_frequency_ratio",
     "whirl_frequency_ratio",
     "subsynchronous_fraction",
+    "steady_change",
 )
 
 

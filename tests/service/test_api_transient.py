@@ -112,13 +112,16 @@ def test_request_errors(client: TestClient) -> None:
 
 
 def test_an_unsettled_run_is_flagged() -> None:
-    # core result stand-ins: the rule reads regime and the non-synchronous share only
+    # core result stand-ins: the rule reads the regime, the non-synchronous share and how much
+    # the orbit still changes over the window (a slow drift the spectrum puts in its mean)
     from types import SimpleNamespace
 
     from service.analyses import unsettled_warning
 
-    assert unsettled_warning(SimpleNamespace(regime="synchronous", nonsynchronous_fraction=0.6))
-    assert not unsettled_warning(SimpleNamespace(regime="synchronous", nonsynchronous_fraction=0.0))
-    assert not unsettled_warning(
-        SimpleNamespace(regime="self_excited", nonsynchronous_fraction=0.9)
-    )
+    def run(regime: str, share: float, change: float) -> SimpleNamespace:
+        return SimpleNamespace(regime=regime, nonsynchronous_fraction=share, steady_change=change)
+
+    assert unsettled_warning(run("synchronous", 0.6, 0.0))
+    assert unsettled_warning(run("synchronous", 0.0, 0.7))  # paper-as-printed, 12000 rpm
+    assert not unsettled_warning(run("synchronous", 0.0, 1e-6))
+    assert not unsettled_warning(run("self_excited", 0.9, 0.5))
