@@ -23,6 +23,7 @@ from .model import (
     shaft_stiffness_from_geometry,
 )
 from .oils import dynamic_viscosity, iso_vg
+from .optimize import DesignResult, Evaluation, Variable, minimize_design
 from .paper import PaperResult, paper_afc
 from .presets import Preset, get_preset, preset_names
 from .stability import StabilityResult, Threshold, modes, stability_map, threshold_speed
@@ -35,6 +36,8 @@ __all__ = [
     "Branch",
     "CircularAfc",
     "ContactError",
+    "DesignResult",
+    "Evaluation",
     "ConvergenceError",
     "HbmAfc",
     "InputError",
@@ -49,6 +52,7 @@ __all__ = [
     "Threshold",
     "TransientResult",
     "TransientSweep",
+    "Variable",
     "bearing_point",
     "continue_branch",
     "dynamic_viscosity",
@@ -59,6 +63,7 @@ __all__ = [
     "hbm_afc",
     "iso_vg",
     "loaded_afc",
+    "minimize_design",
     "modes",
     "paper_afc",
     "preset_names",

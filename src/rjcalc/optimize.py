@@ -44,7 +44,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import NonlinearConstraint, differential_evolution
-from scipy.stats import qmc
 
 from .errors import InputError
 
@@ -207,6 +206,9 @@ class _Space:
     def initial(self, population: int, rng: np.random.Generator) -> np.ndarray:
         """Latin hypercube start (S, N) in search coordinates, integer variables on whole
         values (scipy's own default start, but of exactly ``population`` members)."""
+        # imported here: scipy.stats takes ~0.35 s to import, a third of the service's cold start
+        from scipy.stats import qmc
+
         unit = qmc.LatinHypercube(d=len(self.variables), rng=rng).random(population)
         out = np.empty_like(unit)
         for j, (v, (lo, hi)) in enumerate(zip(self.variables, self.bounds, strict=True)):
