@@ -37,33 +37,26 @@ install: $(VENV)/.installed
 serve: $(VENV)/.installed-service
 	$(BIN)/uvicorn service.main:app --host $(HOST) --port $(PORT)
 
-# The offline-docs test drives Debian's Chromium. As root we install it; otherwise we say so, and
-# that test fails (it never skips) until someone installs the browser.
-browser:
-	@if [ -x $(CHROMIUM) ]; then \
-		echo "browser: $(CHROMIUM) present"; \
+# Debian tools some tests drive: $(call apt_tool,PACKAGE,PATH,WHAT NEEDS IT). As root we install
+# the package; otherwise we say so, and those tests fail (they never skip) until someone does.
+define apt_tool
+	@if [ -x $(2) ]; then \
+		echo "$(1): $(2) present"; \
 	elif [ "$$(id -u)" = 0 ]; then \
-		echo "browser: installing Debian's chromium for tests/service/test_docs_offline.py"; \
-		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium; \
+		echo "$(1): installing Debian's $(1) for $(3)"; \
+		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q $(1); \
 	else \
-		echo "browser: $(CHROMIUM) is missing and we are not root, so it is NOT installed;" >&2; \
-		echo "browser: tests/service/test_docs_offline.py will FAIL until you run" >&2; \
-		echo "browser:     sudo apt-get install -y chromium" >&2; \
+		echo "$(1): $(2) is missing and we are not root, so it is NOT installed;" >&2; \
+		echo "$(1): $(3) will FAIL until you run" >&2; \
+		echo "$(1):     sudo apt-get install -y $(1)" >&2; \
 	fi
+endef
 
-# The load script (benchmarks/load.py) and its smoke test drive Debian's wrk. As root we install
-# it; otherwise we say so, and they fail (they never skip) until someone installs it.
+browser:
+	$(call apt_tool,chromium,$(CHROMIUM),tests/service/test_docs_offline.py)
+
 wrk:
-	@if [ -x $(WRK) ]; then \
-		echo "wrk: $(WRK) present"; \
-	elif [ "$$(id -u)" = 0 ]; then \
-		echo "wrk: installing Debian's wrk for benchmarks/load.py"; \
-		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q wrk; \
-	else \
-		echo "wrk: $(WRK) is missing and we are not root, so it is NOT installed;" >&2; \
-		echo "wrk: benchmarks/load.py and tests/benchmarks/ will FAIL until you run" >&2; \
-		echo "wrk:     sudo apt-get install -y wrk" >&2; \
-	fi
+	$(call apt_tool,wrk,$(WRK),benchmarks/load.py and tests/benchmarks/)
 
 lint: install
 	$(BIN)/ruff check $(LINTED)
