@@ -29,6 +29,7 @@ from .schemas.common import RELATION_ERROR, OutModel
 from .schemas.jobs import PointError
 from .schemas.stability import StabilityRequest, StabilityResponse
 from .schemas.sweep import (
+    MAX_RESULT_SPEEDS,
     MAX_SWEEP_POINTS,
     SWEEP_PATHS,
     PointSummary,
@@ -175,6 +176,13 @@ def plan(request: SweepRequest) -> SweepPlan:
     if count > MAX_SWEEP_POINTS:
         msg = f"{count} points exceed the limit of {MAX_SWEEP_POINTS} per sweep"
         raise RequestValidationError([_error(["body", "parameters"], msg, "limit_exceeded")])
+    if request.include_results and count * request.speed.points > MAX_RESULT_SPEEDS:
+        msg = (
+            f"{count} points x {request.speed.points} speeds of full results exceed the limit of "
+            f"{MAX_RESULT_SPEEDS} per sweep: set include_results to false (summaries only), or "
+            "ask for fewer points or speeds"
+        )
+        raise RequestValidationError([_error(["body", "include_results"], msg, "limit_exceeded")])
     _check_values(request, model, base, values)
     combos = list(itertools.product(*values))
     requests, errors = [], []

@@ -23,6 +23,9 @@ from .system import SystemIn
 #: Most values one parameter may take, and most points of a sweep (the product for two).
 MAX_SWEEP_VALUES = 1000
 MAX_SWEEP_POINTS = 2000
+#: Most point-speeds (points x speed.points) whose full results a sweep returns: 25 full
+#: 2000-speed AFCs, some tens of MB of JSON; summaries alone are not limited by it.
+MAX_RESULT_SPEEDS = 50_000
 
 SweepValue = float | str
 
@@ -137,7 +140,9 @@ class SweepRequest(StrictModel):
         min_length=1, max_length=2, description="One parameter, or two (a grid of their values)"
     )
     include_results: bool = Field(
-        True, description="Include each point's full analysis response (false: summaries only)"
+        True,
+        description="Include each point's full analysis response (false: summaries only); "
+        f"with it, points x speed.points may not exceed {MAX_RESULT_SPEEDS}",
     )
 
 

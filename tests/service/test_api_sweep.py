@@ -170,6 +170,19 @@ def test_bad_parameters_are_refused_up_front(client: TestClient) -> None:
     assert "not a scalar" in node[0]["msg"]
 
 
+def test_full_results_are_bounded_in_size(client: TestClient) -> None:
+    # 30 points x 2000 speeds of full results: 60 000 point-speeds > 50 000 (the response-size
+    # bound); the same sweep as summaries only runs (30 stability maps: a few seconds)
+    body = _damping_sweep(VERTICAL_SYSTEM, [float(v) for v in range(30)])
+    body["speed"] = {"start_rpm": 500.0, "stop_rpm": 15000.0, "points": 2000}
+    response = client.post("/v1/sweep", json=body)
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "include_results"]
+    assert "include_results" in response.json()["detail"][0]["msg"]
+    body["include_results"] = False
+    assert client.post("/v1/sweep", json=body, headers=WAIT).status_code == 200
+
+
 def test_over_budget_is_refused_before_work() -> None:
     with TestClient(create_app(Settings(warm_presets=False, job_work_budget=1.0))) as client:
         body = _damping_sweep(VERTICAL_SYSTEM, [1.0, 2.0])  # 2 x 60 speeds x 0.1 units
