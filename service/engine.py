@@ -20,7 +20,6 @@ body)``); only views of other cached results (``/v1/zones``) compute in the serv
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import threading
 import time
@@ -35,7 +34,7 @@ from pydantic import BaseModel
 from . import render, workers
 from .cache import ResultCache, canonical_key, etag
 from .config import Settings
-from .errors import LimitExceeded, WorkCancelled, error_response
+from .errors import DeadlineExceeded, LimitExceeded, WorkCancelled, error_response
 from .metrics import Metrics
 from .schemas.common import OutModel, SpeedRange
 
@@ -46,6 +45,8 @@ logger = logging.getLogger("service.engine")
 M = TypeVar("M", bound=OutModel)
 
 JSON = "application/json"
+#: Shortest time limit a worker task is given, when the request has waited nearly its whole limit.
+MIN_TASK_S = 0.05
 #: Representations of curve results, in the server's order of preference.
 CURVE_MEDIA = (JSON, render.CSV, render.SVG, render.PNG)
 
@@ -136,6 +137,8 @@ class Engine:
         self.cache: ResultCache[OutModel] = ResultCache(settings.cache_size)
         self.heavy = threading.BoundedSemaphore(settings.heavy_concurrency)
         self.workers = workers.shared(settings.workers)
+        #: Worker tasks of all jobs together: one worker stays free for single requests.
+        self.job_slots = threading.BoundedSemaphore(max(1, self.workers.size - 1))
         self.jobs: JobStore = JobStore(self)
         self.ready = threading.Event()
         self.warm_failures: list[str] = []
@@ -204,22 +207,24 @@ class Engine:
     def _run(self, analysis: str, compute: Callable[[], M], local: bool, watch: Watch | None) -> M:
         if local:
             return compute()
-        slot = self.heavy if watch is None else contextlib.nullcontext()  # a job bounds its own
-        with slot:
-            self.metrics.heavy_running.inc()
-            started = time.perf_counter()
-            try:
-                future = self.workers.submit(compute, self.settings.time_limit_s)
-                if watch is not None:
-                    watch.track(future)
-                return workers.wait(
-                    future, self.settings.time_limit_s, f"the {analysis} computation"
-                )
-            finally:
-                self.metrics.compute.labels(analysis=analysis).observe(
-                    time.perf_counter() - started
-                )
-                self.metrics.heavy_running.dec()
+        # the time limit counts from here: waiting for a slot and for a worker counts too
+        limit = self.settings.time_limit_s
+        deadline = time.monotonic() + limit
+        what = f"the {analysis} computation"
+        slot = self.heavy if watch is None else self.job_slots
+        if not slot.acquire(timeout=limit):
+            raise DeadlineExceeded(limit, f"{what} (waiting for a free worker)")
+        self.metrics.heavy_running.inc()
+        started = time.perf_counter()
+        try:
+            future = self.workers.submit(compute, max(deadline - time.monotonic(), MIN_TASK_S))
+            if watch is not None:
+                watch.track(future)
+            return workers.wait(future, deadline, limit, what)
+        finally:
+            slot.release()
+            self.metrics.compute.labels(analysis=analysis).observe(time.perf_counter() - started)
+            self.metrics.heavy_running.dec()
 
     def respond(
         self,

@@ -154,6 +154,8 @@ def error_detail(exc: BaseException) -> dict[str, object] | None:
         return {"loc": list(exc.loc), "msg": exc.message, "type": "not_found"}
     if isinstance(exc, DeadlineExceeded):
         return {"loc": ["body"], "msg": exc.message, "type": "deadline_exceeded"}
+    if isinstance(exc, ServiceBusy):
+        return {"loc": [], "msg": exc.message, "type": "busy"}
     if isinstance(exc, InputError):
         loc = api_location(exc.field)
         return {"loc": loc, "msg": f"`{'.'.join(loc[1:])}`: {exc.message}", "type": "input_error"}

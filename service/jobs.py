@@ -61,6 +61,9 @@ MAX_WAIT_S = 60.0
 #: ``Retry-After`` when every kept job is still running [s].
 BUSY_RETRY_AFTER_S = 10
 FINISHED: frozenset[str] = frozenset({"succeeded", "failed", "cancelled"})
+#: A job an identical request is given instead of a new one: a failed or cancelled one (which
+#: may have failed on a busy machine, past its deadline) is started again.
+REUSABLE: frozenset[str] = frozenset({"queued", "running", "succeeded"})
 _PREFER_WAIT = re.compile(r"(?:^|[,;\s])wait\s*=\s*(\d+(?:\.\d*)?)", re.IGNORECASE)
 
 
@@ -222,7 +225,7 @@ class JobStore:
         total: int = 0,
     ) -> Job:
         """Start ``run`` in the background, or return the job already started for the same
-        canonical request (unless that one was cancelled). Refuses ``cost`` beyond the job
+        canonical request (unless that one failed or was cancelled). Refuses ``cost`` beyond the job
         budget (422) and a new job when all ``max_jobs`` kept ones still run (503)."""
         settings = self._engine.settings
         if cost > settings.job_work_budget:
@@ -235,7 +238,7 @@ class JobStore:
         key = canonical_key(kind, request)
         with self._lock:
             existing = self._jobs.get(self._by_key.get(key, ""))
-            if existing is not None and existing.status != "cancelled":
+            if existing is not None and existing.status in REUSABLE:
                 return existing
             self._make_room(settings.max_jobs)
             job = Job(id=uuid.uuid4().hex, kind=kind, key=key, total=total)

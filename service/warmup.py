@@ -35,7 +35,9 @@ class Warmup:
 
     def _run(self) -> None:
         jobs = analyses.preset_jobs() if self.engine.settings.warm_presets else []
-        parallel = max(1, self.engine.workers.size - 1)
+        # leave a worker and a heavy slot free for requests
+        limits = (self.engine.workers.size, self.engine.settings.heavy_concurrency)
+        parallel = max(1, min(limits) - 1)
         with ThreadPoolExecutor(parallel, "rjcalc-warmup") as executor:
             list(executor.map(self._warm, jobs))
         if self._stopping.is_set():

@@ -31,15 +31,17 @@ import multiprocessing
 import os
 import pickle
 import threading
+import time
 from collections.abc import Callable
 from concurrent.futures import CancelledError
+from concurrent.futures.process import BrokenProcessPool
 from typing import TypeVar
 
-from pebble import ProcessFuture, ProcessPool
+from pebble import ProcessExpired, ProcessFuture, ProcessPool
 
 from rjcalc.errors import InputError
 
-from .errors import DeadlineExceeded, LimitExceeded, NotFound, WorkCancelled
+from .errors import DeadlineExceeded, LimitExceeded, NotFound, ServiceBusy, WorkCancelled
 
 logger = logging.getLogger("service.workers")
 T = TypeVar("T")
@@ -54,6 +56,10 @@ WORKER_NICENESS = 10
 JOIN_TIMEOUT_S = 10.0
 #: Seconds the workers outlive the last app holding the pool.
 LINGER_S = 5.0
+#: Seconds a waiting request allows past its deadline for pebble to end the worker and report.
+END_GRACE_S = 0.5
+#: ``Retry-After`` when a worker died under a computation [s].
+WORKER_LOST_RETRY_AFTER_S = 1
 
 
 def _reduce_input_error(exc: InputError) -> tuple[type, tuple[str, str]]:
@@ -138,7 +144,7 @@ class WorkerPool:
     def run(self, task: Callable[[], T], timeout: float, what: str = "the computation") -> T:
         """``task()`` computed in a worker, waiting for it; :class:`DeadlineExceeded` past
         ``timeout`` s (the worker is ended), :class:`WorkCancelled` if it was cancelled."""
-        return wait(self.submit(task, timeout), timeout, what)
+        return wait(self.submit(task, timeout), time.monotonic() + timeout, timeout, what)
 
     def acquire(self) -> None:
         """An app starts using the pool: start the workers now, in the background."""
@@ -159,29 +165,47 @@ class WorkerPool:
                 self._linger.start()
 
     def _end_if_unused(self) -> None:
-        with self._lock:
+        with self._lock:  # taken with the holders check: an acquire() now gets a new pool
             self._linger = None
             if self._holders:
                 return
-        self.shutdown()
+            pool, self._pool = self._pool, None
+        _end(pool)
 
     def shutdown(self) -> None:
         """End the workers now (running tasks are stopped)."""
         with self._lock:
             pool, self._pool = self._pool, None
-        if pool is not None:
-            pool.stop()
-            pool.join(JOIN_TIMEOUT_S)
+        _end(pool)
 
 
-def wait(future: ProcessFuture, timeout: float | None, what: str) -> T:
-    """The result of a scheduled task, its time limit and cancellation as service errors."""
+def _end(pool: ProcessPool | None) -> None:
+    """Stop a pool's workers (running tasks end) and wait for them."""
+    if pool is not None:
+        pool.stop()
+        pool.join(JOIN_TIMEOUT_S)
+
+
+def wait(future: ProcessFuture, deadline: float, limit_s: float, what: str) -> T:
+    """The result of a scheduled task by ``deadline`` (``time.monotonic()``), counted from the
+    request, so that time queued behind other tasks counts too: past it the task is cancelled
+    (a running worker is ended) and :class:`DeadlineExceeded` (limit ``limit_s``) raised;
+    cancellation is :class:`WorkCancelled`; a worker process that died (killed for memory, a
+    crash) is :class:`ServiceBusy`, to be retried."""
     try:
-        return future.result()
+        return future.result(timeout=max(0.0, deadline - time.monotonic()) + END_GRACE_S)
     except TimeoutError:
-        raise DeadlineExceeded(timeout or 0.0, what) from None
+        future.cancel()
+        raise DeadlineExceeded(limit_s, what) from None
     except CancelledError:
         raise WorkCancelled(what) from None
+    except (ProcessExpired, BrokenProcessPool) as exc:
+        logger.error("a worker ended while computing %s: %s", what, exc)
+        raise ServiceBusy(
+            f"the worker process computing {what} ended unexpectedly (out of memory, or the "
+            "service shutting down); try again",
+            WORKER_LOST_RETRY_AFTER_S,
+        ) from None
 
 
 _pools: dict[int, WorkerPool] = {}

@@ -168,6 +168,14 @@ def test_the_job_deadline_stops_the_work() -> None:
     assert time.perf_counter() - started < 0.5 + STOP_SLACK_S
     assert job.status == "failed" and job.error is not None
     assert job.error.type == "deadline_exceeded" and "0.5 s" in job.error.msg
+    deadline = time.perf_counter() + STOP_SLACK_S  # the running worker task was ended too
+    while engine.metrics.heavy_running._value.get() and time.perf_counter() < deadline:  # type: ignore[attr-defined]
+        time.sleep(0.05)
+    assert engine.metrics.heavy_running._value.get() == 0  # type: ignore[attr-defined]
+    # a failed job is not handed out again: the same request starts a new one
+    again = engine.jobs.submit("test", slow, _slow_run(slow), cost=1.0)
+    assert again.id != job.id
+    engine.jobs.cancel("test", again.id)
 
 
 def test_a_job_beyond_the_budget_is_refused_before_it_starts() -> None:

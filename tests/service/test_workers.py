@@ -18,7 +18,7 @@ import pytest
 
 from rjcalc.errors import ContactError, ConvergenceError, InputError
 from service import workers
-from service.errors import DeadlineExceeded, LimitExceeded, NotFound, WorkCancelled
+from service.errors import DeadlineExceeded, LimitExceeded, NotFound, ServiceBusy, WorkCancelled
 
 #: Slack for a worker to be ended and a result to come back [s]; pebble's loops poll at 0.1 s.
 PROCESS_SLACK_S = 1.5
@@ -110,8 +110,28 @@ def test_cancelling_a_running_task_ends_its_worker(pool: workers.WorkerPool) -> 
     time.sleep(0.3)  # let it start
     future.cancel()
     with pytest.raises(WorkCancelled):
-        workers.wait(future, 60.0, "the test computation")
+        workers.wait(future, time.monotonic() + 60.0, 60.0, "the test computation")
     assert pool.run(os.getpid, timeout=30.0) != before
+
+
+def test_time_queued_behind_other_work_counts_against_the_limit(
+    pool: workers.WorkerPool,
+) -> None:
+    # the one worker is busy for 30 s; a task with a 0.5 s limit from now is refused by then
+    # (plus pebble's slack), not after the busy task: the limit counts from the request
+    busy = pool.submit(partial(time.sleep, 30.0), timeout=60.0)
+    started = time.monotonic()
+    with pytest.raises(DeadlineExceeded):
+        workers.wait(pool.submit(os.getpid, 0.5), started + 0.5, 0.5, "the queued computation")
+    assert time.monotonic() - started < 0.5 + PROCESS_SLACK_S
+    busy.cancel()
+
+
+def test_a_worker_that_dies_is_a_busy_answer_and_is_replaced(pool: workers.WorkerPool) -> None:
+    # os._exit ends the worker process under the task, as the kernel's OOM killer would
+    with pytest.raises(ServiceBusy, match="ended unexpectedly"):
+        pool.run(partial(os._exit, 1), timeout=30.0)
+    assert pool.run(partial(int, "7"), timeout=30.0) == 7
 
 
 def test_shutdown_ends_the_workers(pool: workers.WorkerPool) -> None:
