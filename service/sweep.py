@@ -282,9 +282,7 @@ def summarise(request: BaseModel, result: OutModel) -> PointSummary:
             min_film_thickness_m=None,
         )
     assert isinstance(result, AfcResponse) and isinstance(request, AfcRequest)
-    eps = _largest(
-        e for b in result.branches for e, s in zip(b.eccentricity_ratio, b.stable, strict=True) if s
-    )
+    eps = _largest_eccentricity(result)
     clearance = request.system.bearing.radial_clearance_m
     return PointSummary(
         threshold_rpm=None,
@@ -295,6 +293,18 @@ def summarise(request: BaseModel, result: OutModel) -> PointSummary:
         peak_support_amplitude_m=_peak(result, "support_amplitude_m"),
         max_eccentricity_ratio=eps,
         min_film_thickness_m=None if eps is None else clearance * (1.0 - eps),
+    )
+
+
+def _largest_eccentricity(result: AfcResponse) -> float | None:
+    """Max eccentricity ratio over the stable branch points; None (unknown) when the AFC has a
+    self-excited zone and no stable whirl branch: the method (hbm beyond the onset, transient)
+    does not give the whirl's eccentricity, which is the largest one."""
+    whirl_known = any(b.kind == "whirl" and any(b.stable) for b in result.branches)
+    if result.zones and not whirl_known:
+        return None
+    return _largest(
+        e for b in result.branches for e, s in zip(b.eccentricity_ratio, b.stable, strict=True) if s
     )
 
 

@@ -117,7 +117,8 @@ class Constraints(StrictModel):
         None,
         gt=0,
         description="Smallest allowed film thickness C (1 - eps) [m], eps the largest "
-        "eccentricity ratio over the AFC's stable branch points",
+        "eccentricity ratio over the AFC's stable branch points (unknown, so violated, where "
+        "the AFC has a self-excited zone whose eccentricity its method does not give)",
     )
     max_eccentricity_ratio: float | None = Field(
         None, gt=0, lt=1, description="Largest allowed eccentricity ratio (same points)"

@@ -169,7 +169,9 @@ class PointSummary(OutModel):
         description="afc/zones: as peak_rotor_amplitude_m, of the support amplitude"
     )
     max_eccentricity_ratio: float | None = Field(
-        description="afc/zones: max eccentricity ratio over the stable branch points"
+        description="afc/zones: max eccentricity ratio over the stable branch points; null when "
+        "the AFC has a self-excited zone whose eccentricity the method does not give (hbm beyond "
+        "the onset, transient): an optimisation constraint on it then counts as violated"
     )
     min_film_thickness_m: float | None = Field(
         description="afc/zones: C (1 - max_eccentricity_ratio), C the point's radial clearance"
