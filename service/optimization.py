@@ -48,7 +48,7 @@ from rjcalc.errors import RjcalcError
 from rjcalc.optimize import Evaluation, Variable, minimize_design
 
 from . import analyses, sweep
-from .jobs import JobContext
+from .jobs import JobContext, JobStopped
 from .schemas.afc import AfcRequest, AfcResponse
 from .schemas.common import RELATION_ERROR
 from .schemas.jobs import PointError
@@ -466,14 +466,17 @@ class _Run:
             return CandidateAnalysis(afc=None, stability=None)
         system = with_values(self.plan.request.system, c.values)
         out: dict[str, Any] = {"afc": None, "stability": None}
-        if self.plan.needs_afc:
-            [out["afc"]] = self.ctx.evaluate(
-                "afc", [self.plan.afc_request(system)], analyses.run_afc
-            )
-        if self.plan.needs_stability:
-            [out["stability"]] = self.ctx.evaluate(
-                "stability", [self.plan.stability_request(system)], analyses.run_stability
-            )
+        try:
+            if self.plan.needs_afc:
+                [out["afc"]] = self.ctx.evaluate(
+                    "afc", [self.plan.afc_request(system)], analyses.run_afc
+                )
+            if self.plan.needs_stability:
+                [out["stability"]] = self.ctx.evaluate(
+                    "stability", [self.plan.stability_request(system)], analyses.run_stability
+                )
+        except JobStopped:  # past the deadline (or cancelled) now: the numbers are the result
+            return CandidateAnalysis(afc=None, stability=None)
         errors = [v for v in out.values() if isinstance(v, PointError)]
         if errors:  # a recomputation failing where the first succeeded: keep the numbers only
             return CandidateAnalysis(afc=None, stability=None)
