@@ -63,8 +63,9 @@ class Settings(BaseSettings):
     time_limit_s: float = Field(
         120.0,
         gt=0,
-        description="Wall-clock limit of one analysis computation [s]; past it the "
-        "work is stopped and the request answered 504",
+        description="Wall-clock limit of one analysis computation [s], counted from the request "
+        "(time queued behind other work included); past it the work is stopped and the request "
+        "answered 504",
     )
     job_time_limit_s: float = Field(
         900.0, gt=0, description="Wall-clock limit of one sweep or optimisation job [s]"
@@ -82,8 +83,9 @@ class Settings(BaseSettings):
     )
     api_keys: str = Field(
         "",
-        description="Comma-separated API keys; when set, every route but /livez, /readyz and "
-        "/docs needs one (header X-API-Key or Authorization: Bearer); empty: no authentication",
+        description="Comma-separated API keys; when set, every route but /livez, /readyz, "
+        "/docs and /openapi.json needs one (header X-API-Key or Authorization: Bearer); "
+        "empty: no authentication",
     )
     cors_origins: str = Field(
         "",
