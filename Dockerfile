@@ -1,7 +1,7 @@
 # syntax=docker/dockerfile:1
 # rjcalc REST service. Build and run (see README.md, "Container"):
 #   docker build -t rjcalc .
-#   docker run --rm -p 8000:8000 -e WEB_CONCURRENCY=2 rjcalc
+#   docker run --rm -p 8000:8000 -e RJCALC_WORKERS=4 rjcalc
 # Dependencies are the pinned versions of requirements/service.lock (`make lock` regenerates it).
 
 # ---- builder: every wheel the service needs, rjcalc's own included -------------------------
@@ -24,10 +24,11 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     PIP_NO_CACHE_DIR=1 \
     OPENBLAS_NUM_THREADS=1 \
     OMP_NUM_THREADS=1 \
-    WEB_CONCURRENCY=2 \
+    WEB_CONCURRENCY=1 \
     MPLCONFIGDIR=/tmp/matplotlib
-# One BLAS thread per worker (rjcalc's matrices are small: threads only contend); scale with
-# WEB_CONCURRENCY (uvicorn reads it) instead of letting every worker's BLAS grab every core.
+# One BLAS thread per worker (rjcalc's matrices are small: threads only contend). One server
+# process (WEB_CONCURRENCY, read by uvicorn): it computes in RJCALC_WORKERS worker processes
+# (default one per core), and sweep/optimisation jobs live in the process that started them.
 RUN groupadd --system --gid 10001 rjcalc \
     && useradd --system --uid 10001 --gid 10001 --no-create-home --shell /usr/sbin/nologin rjcalc
 RUN --mount=type=bind,from=builder,source=/wheels,target=/wheels \

@@ -425,6 +425,8 @@ class _Run:
             on_generation=self.on_generation,
         )
         assert len(self.candidates) == result.evaluations  # one record per design, same order
+        # converged before the budget: the progress ends at what was done, not the budget
+        self.ctx.progress(result.evaluations, result.evaluations, result.message)
         best = self.candidates[int(np.flatnonzero(np.all(result.points.x == result.x, axis=1))[0])]
         return self._result(result, best)
 

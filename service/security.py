@@ -30,7 +30,14 @@ API_KEY_HEADER = "x-api-key"
 EXEMPT_PATHS = frozenset({"/livez", "/readyz", "/openapi.json", "/docs"})
 EXEMPT_PREFIXES = ("/docs/",)
 #: Headers a browser page may read from a cross-origin answer.
-EXPOSED_HEADERS = ("ETag", "X-Cache", "X-Request-ID", "Location", "Retry-After")
+EXPOSED_HEADERS = (
+    "ETag",
+    "X-Cache",
+    "X-Request-ID",
+    "Location",
+    "Retry-After",
+    "Preference-Applied",
+)
 CORS_MAX_AGE_S = 600
 #: The common error body (service.schemas.common.ErrorBody; every analysis route documents it).
 ERROR_BODY_REF = "#/components/schemas/ErrorBody"

@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import tempfile
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -515,11 +516,18 @@ def run_preset(preset: str, out: Path, quick: bool, pending=None) -> dict:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--preset", choices=(*PRESETS, "all"), default="all")
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output directory")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        help=f"output directory (default {DEFAULT_OUT}; with --quick a new temporary directory, "
+        "so that a quick look never overwrites the committed figures)",
+    )
     parser.add_argument(
         "--quick", action="store_true", help="Fig. 3 only, fewer speeds, no time integrations"
     )
     args = parser.parse_args(argv)
+    if args.out is None:
+        args.out = Path(tempfile.mkdtemp(prefix="rjcalc-paper-")) if args.quick else DEFAULT_OUT
     presets = PRESETS if args.preset == "all" else (args.preset,)
     started = time.perf_counter()
     if args.quick:
