@@ -273,6 +273,7 @@ def summarise(request: BaseModel, result: OutModel) -> PointSummary:
     if isinstance(result, StabilityResponse):
         return PointSummary(
             threshold_rpm=result.threshold_rpm,
+            threshold_above_range=result.threshold_rpm is None,
             whirl_ratio=result.whirl_ratio,
             onset_rpm=None,
             extinction_rpm=None,
@@ -286,6 +287,7 @@ def summarise(request: BaseModel, result: OutModel) -> PointSummary:
     clearance = request.system.bearing.radial_clearance_m
     return PointSummary(
         threshold_rpm=None,
+        threshold_above_range=None,
         whirl_ratio=_onset_whirl_ratio(result),
         onset_rpm=result.onset_rpm,
         extinction_rpm=result.extinction_rpm,

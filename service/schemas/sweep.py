@@ -153,6 +153,10 @@ class PointSummary(OutModel):
         description="stability: onset of instability of the linearised system (threshold_rpm "
         "of /v1/stability); null for afc/zones (not computed) or stable over the range"
     )
+    threshold_above_range: bool | None = Field(
+        description="stability: true when the system is stable over the whole speed range "
+        "(threshold_rpm null: the threshold, if any, is above stop_rpm); null for afc/zones"
+    )
     whirl_ratio: float | None = Field(
         description="stability: whirl frequency / spin at the threshold; afc/zones: the "
         "smallest whirl ratio of the first self-excited zone (null if the method gives none)"

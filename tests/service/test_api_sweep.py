@@ -249,6 +249,10 @@ def test_log_range_and_summaries_only(client: TestClient) -> None:
     assert result["parameters"][0]["values"] == pytest.approx([10.0, 100.0, 1000.0], rel=1e-12)
     assert all(p["result"] is None and p["summary"] is not None for p in result["points"])
     assert result["grid"] is None and result["failed"] == 0
+    # 1000 N s/m is inside the band where the preset is stable over the range (~200 N s/m up,
+    # module constants), 10 N s/m below it: the summary says which null threshold is which
+    above = [p["summary"]["threshold_above_range"] for p in result["points"]]
+    assert above[0] is False and above[-1] is True
 
 
 def test_eccentricity_is_unknown_where_the_method_does_not_give_the_whirls() -> None:
