@@ -22,6 +22,8 @@ import numpy as np
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ValidationError
 
+from rjcalc.errors import InputError
+
 from . import analyses
 from .jobs import JobContext
 from .schemas.afc import AfcRequest, AfcResponse
@@ -92,13 +94,26 @@ def _value_loc(index: int, parameter: SweepParameter, j: int) -> list[str | int]
     return ["body", "parameters", index, "range"]
 
 
-def _field_errors(exc: ValidationError, loc: list[str | int], what: str) -> list[dict[str, Any]]:
-    """A point's validation errors, reported at ``loc`` (the value that caused them) as
-    relation errors: the value does not fit the field its path names in this system."""
+def _field_errors(
+    exc: ValidationError | InputError, loc: list[str | int], what: str
+) -> list[dict[str, Any]]:
+    """A point's validation errors (the schema's, or the core's own checks such as an oil
+    grade's temperature range), reported at ``loc`` (the value that caused them) as relation
+    errors: the value does not fit the field its path names in this system."""
+    if isinstance(exc, InputError):
+        return [_error(loc, f"{what}: {exc.field}: {exc.message}")]
     return [
         _error(loc, f"{what}: {'.'.join(map(str, err['loc']))}: {err['msg']}")
         for err in exc.errors()
     ]
+
+
+def _point(model: type[BaseModel], tree: dict[str, Any]) -> BaseModel:
+    """One point's request, checked by its schema and by the core (``system.to_core()``);
+    raises ValidationError or InputError."""
+    point = model.model_validate(tree)
+    point.system.to_core()  # type: ignore[attr-defined]
+    return point
 
 
 @dataclass(frozen=True)
@@ -191,8 +206,8 @@ def plan(request: SweepRequest) -> SweepPlan:
         for parameter, value in zip(request.parameters, combo, strict=True):
             tree = with_value(tree, parameter.path, value)
         try:
-            requests.append(model.model_validate(tree))
-        except ValidationError as exc:  # each value alone was fine: the combination is not
+            requests.append(_point(model, tree))
+        except (ValidationError, InputError) as exc:  # each value alone fine, not together
             errors += _field_errors(exc, ["body", "parameters"], f"values {list(combo)}")
     if errors:
         raise RequestValidationError(errors[:MAX_REPORTED_ERRORS])
@@ -252,8 +267,8 @@ def _check_values(
     for i, (parameter, column) in enumerate(zip(request.parameters, values, strict=True)):
         for j, value in enumerate(column):
             try:
-                model.model_validate(with_value(base, parameter.path, value))
-            except ValidationError as exc:
+                _point(model, with_value(base, parameter.path, value))
+            except (ValidationError, InputError) as exc:
                 what = f"{parameter.path} = {value!r}"
                 errors += _field_errors(exc, _value_loc(i, parameter, j), what)
     if errors:

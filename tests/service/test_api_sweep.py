@@ -170,6 +170,20 @@ def test_bad_parameters_are_refused_up_front(client: TestClient) -> None:
     assert "not a scalar" in node[0]["msg"]
 
 
+def test_a_value_the_core_refuses_is_named_up_front(client: TestClient) -> None:
+    # an ISO VG grade's viscosity law holds over a temperature range the core checks (not the
+    # schema): 300 degC is outside it for every grade, so the sweep names that value, before work
+    graded = {**VERTICAL_SYSTEM, "oil": {"grade": "VG 32", "temperature_c": 40.0}}
+    body = _damping_sweep(graded, [1.0]) | {
+        "parameters": [{"path": "system.oil.temperature_c", "values": [40.0, 300.0]}]
+    }
+    response = client.post("/v1/sweep", json=body)
+    assert response.status_code == 422, response.text
+    detail = response.json()["detail"][0]
+    assert detail["loc"] == ["body", "parameters", 0, "values", 1]
+    assert detail["type"] == "relation_error" and "300" in detail["msg"]
+
+
 def test_full_results_are_bounded_in_size(client: TestClient) -> None:
     # 30 points x 2000 speeds of full results: 60 000 point-speeds > 50 000 (the response-size
     # bound); the same sweep as summaries only runs (30 stability maps: a few seconds)
