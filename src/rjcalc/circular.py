@@ -37,10 +37,10 @@ from functools import cache, cached_property
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
 
-from .continuation import GridBranch, continue_on_grid, vector_newton
+from .continuation import GridBranch, continue_on_grid, describe_lam, vector_newton
 from .errors import InputError
 from .film import NEAR_CONTACT_ECCENTRICITY, film_force_polar, force_scale
-from .model import Bearing, System, check_speeds
+from .model import Bearing, System, check_speeds, speed_text
 from .results import AfcBranch, Response, Zone
 from .whirl import (
     COMPLEX_TOL,
@@ -509,7 +509,8 @@ def _orbit_branch(sc: Scaled, curve: Curve, kind: str) -> tuple[OrbitBranch, np.
         curve.grid,
         curve.segment,
         curve.status,
-        curve.message,
+        # the continuation runs in SPEED_STRETCH * omega / omega_ref: report speeds
+        describe_lam(curve.message, lambda s: speed_text(s / SPEED_STRETCH * sc.omega_ref)),
     )
     return branch, lam
 

@@ -31,6 +31,7 @@ variables (``u`` and ``lam`` of order one): the arclength treats all components 
 from __future__ import annotations
 
 import logging
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -425,6 +426,16 @@ def _vertices(branch: Branch) -> tuple[np.ndarray, np.ndarray]:
     mask = np.zeros(len(x), bool)
     mask[branch.folds + 1 + np.arange(len(branch.folds))] = True
     return x, mask
+
+
+#: How a message of this module names a value of the continuation parameter.
+_LAM_IN_MESSAGE = re.compile(r"lam = ([-+.0-9eE]+)")
+
+
+def describe_lam(message: str, describe: Callable[[float], str]) -> str:
+    """``message`` with each ``lam = <value>`` it contains replaced by ``describe(value)``:
+    callers whose parameter is a scaled speed report it in physical units."""
+    return _LAM_IN_MESSAGE.sub(lambda m: describe(float(m.group(1))), message)
 
 
 def continue_on_grid(

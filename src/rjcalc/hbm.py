@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import logging
 import math
-import re
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -39,7 +38,7 @@ import numpy as np
 import scipy.optimize
 
 from .aft import FourierBasis, default_samples, film_force_and_jacobian, orbit_measures
-from .continuation import continue_branch
+from .continuation import continue_branch, describe_lam
 from .equilibrium import static_equilibrium
 from .errors import ContactError, ConvergenceError, InputError
 from .film import ECCENTRICITY_LIMIT, force_scale
@@ -335,9 +334,7 @@ def _segment(
     if branch.status == 2:  # the guard's point is beyond the limit: drop it
         u, lam = u[:-1], lam[:-1]
     folds = branch.folds[branch.folds < lam.size - 1]
-    message = re.sub(
-        r"lam = ([-+.0-9eE]+)", lambda m: speed_text(dw * float(m.group(1))), branch.message
-    )
+    message = describe_lam(branch.message, lambda lam: speed_text(dw * lam))
     return _Sweep(lam, u, folds, dw * branch.fold_lam[: folds.size], branch.status, message)
 
 

@@ -12,6 +12,7 @@
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -373,6 +374,13 @@ def test_whirl_branch_starts_at_the_centre_threshold_and_shows_hysteresis():
     # the whirl branch is stopped at eps = 1e-4: its end lies O(eps^2) from the threshold;
     # 0.05 rad/s is half a grid step of the reference and far below any other feature
     assert abs(wb.speeds[start] - threshold) < 0.05
+    # the branch's message names where it ended, in physical units (not the continuation's
+    # stretched parameter): within a grid step (5 rad/s) of the threshold, rpm = rad/s * 30/pi
+    pattern = r"stopped at ([0-9.]+) rad/s \(([0-9.]+) rpm\): whirl orbit shrinks"
+    ended = re.search(pattern, wb.message)
+    assert ended is not None, wb.message
+    assert abs(float(ended[1]) - threshold) < 5.0
+    assert float(ended[2]) == pytest.approx(float(ended[1]) * 30.0 / np.pi, rel=1e-5)
     lam = centre_eigenvalues(system, threshold)
     critical = lam[np.argmax(lam.real)]
     assert_allclose(wb.whirl_ratio[start], abs(critical.imag) / threshold, rtol=1e-3)
