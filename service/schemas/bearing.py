@@ -61,7 +61,7 @@ class BearingResponse(OutModel):
     """Equilibrium of one bearing (per-bearing values)."""
 
     speed_rpm: float
-    load_n: float
+    load_n: float = Field(description="Load carried by this one bearing [N]")
     eccentricity_ratio: float | None = Field(description="e / C")
     attitude_angle_deg: float | None = Field(
         description="Angle between the load line and the line of centres [deg]"
@@ -73,8 +73,13 @@ class BearingResponse(OutModel):
     journal_position_m: Position
     stiffness_n_per_m: Matrix2 = Field(description="K in F ~ F0 - K dz - D dz' [N/m]")
     damping_ns_per_m: Matrix2 = Field(description="D in F ~ F0 - K dz - D dz' [N s/m]")
-    friction_torque_nm: float | None
-    power_loss_w: float | None
+    friction_torque_nm: float | None = Field(
+        description="Friction torque of this one bearing [N m] (null where the film model gives "
+        "none)"
+    )
+    power_loss_w: float | None = Field(
+        description="Friction power of this one bearing, torque x angular speed [W]"
+    )
     near_contact: bool
     status: int
     message: str
