@@ -22,6 +22,7 @@ from typing import Any
 import httpx
 import pytest
 from fastapi.testclient import TestClient
+from service_cases import VERTICAL_SYSTEM
 
 from service.config import Settings
 from service.main import create_app
@@ -51,20 +52,6 @@ class Run:
     stderr: str
 
 
-#: The paper-interpreted machine of DESIGN §3 item 8 (vertical, elastic supports, flexible shaft).
-VERTICAL_SYSTEM: dict[str, Any] = {
-    "orientation": "vertical",
-    "rotor": {
-        "mass_kg": 5.0,
-        "unbalance_m": 1.0e-5,
-        "damping_ns_per_m": 6.59,
-        "shaft": {"diameter_m": 0.02, "span_m": 0.65, "youngs_modulus_pa": 2.1e11},
-        "journal_mass_kg": 0.05,
-    },
-    "bearing": {"journal_diameter_m": 0.02, "length_m": 0.02, "radial_clearance_m": 6.0e-5},
-    "oil": {"viscosity_pa_s": 0.02239},
-    "support": {"kind": "elastic", "mass_kg": 0.075, "stiffness_n_per_m": 14500.0},
-}
 AFC_BODY = {
     "system": VERTICAL_SYSTEM,
     "speed": {"start_rpm": 500.0, "stop_rpm": 12000.0, "points": 60},
