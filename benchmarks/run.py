@@ -61,12 +61,12 @@ from load import (
     with_unbalance,
 )
 
-from rjcalc.circular import vertical_afc
-from rjcalc.hbm import hbm_afc
+from rjcalc.afc.circular import vertical_afc
+from rjcalc.hbm.balance import hbm_afc
+from rjcalc.linear.stability import stability_map, threshold_speed
 from rjcalc.model import rpm_to_rad_s
 from rjcalc.presets import get_preset
-from rjcalc.stability import stability_map, threshold_speed
-from rjcalc.transient import simulate
+from rjcalc.transient.integrate import simulate
 
 # --- the baseline time integration --------------------------------------------------------------
 

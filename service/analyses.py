@@ -16,9 +16,11 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from rjcalc import circular, equilibrium, loaded, oils, paper, presets, stability, transient
+from rjcalc import oils, presets, transient
+from rjcalc.afc import circular, loaded, paper
 from rjcalc.errors import InputError
-from rjcalc.film import NEAR_CONTACT_ECCENTRICITY
+from rjcalc.film.forces import NEAR_CONTACT_ECCENTRICITY
+from rjcalc.linear import equilibrium, stability
 
 from .errors import NotFound
 from .schemas.afc import AfcParts, AfcRequest, AfcResponse
@@ -272,7 +274,7 @@ def _transient_parts(request: AfcRequest) -> AfcParts:
         "revolutions": request.transient.revolutions,
         "steady_revolutions": request.transient.steady_revolutions,
     }
-    runs = {d: transient.sweep(system, request.speed.rad_s(), direction=d, **options)
+    runs = {d: transient.stepped_run(system, request.speed.rad_s(), direction=d, **options)
             for d in ("up", "down")}  # fmt: skip
     up, down = _as_run(runs["up"]), _as_run(runs["down"])
     zones = [
@@ -383,7 +385,9 @@ def run_transient(request: TransientRequest) -> TransientResponse:
         result = transient.simulate(system, request.speed_rad_s(), **options)
         warnings += near_contact_warning(result.max_eccentricity_ratio) + unsettled_warning(result)
         return TransientResponse.from_run(request, result, warnings)
-    sweep = transient.sweep(system, request.speed.rad_s(), direction=request.direction, **options)
+    sweep = transient.stepped_run(
+        system, request.speed.rad_s(), direction=request.direction, **options
+    )
     warnings += near_contact_warning(float(np.nanmax(sweep.max_eccentricity_ratio)))
     return TransientResponse.from_sweep(sweep, warnings)
 

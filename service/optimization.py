@@ -45,7 +45,7 @@ from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 
 from rjcalc.errors import RjcalcError
-from rjcalc.optimize import Evaluation, Variable, minimize_design
+from rjcalc.studies.optimize import Evaluation, Variable, minimize_design
 
 from . import analyses, sweep
 from .jobs import JobContext, JobStopped

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from pydantic import Field
 
-from rjcalc.equilibrium import BearingPoint
+from rjcalc.linear.equilibrium import BearingPoint
 from rjcalc.model import rpm_to_rad_s
 
 from .common import MIN_RPM, OutModel, Sanitiser, StrictModel

@@ -14,7 +14,7 @@ from .common import OutModel, Sanitiser, SpeedRange, StrictModel
 from .system import SystemIn
 
 if TYPE_CHECKING:
-    from rjcalc.stability import StabilityResult
+    from rjcalc.linear.stability import StabilityResult
 
 HZ_PER_RAD_S = 1.0 / (2.0 * np.pi)
 

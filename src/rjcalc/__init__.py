@@ -5,13 +5,21 @@ names are re-exported here; each lives in the module of its concept (see README.
 core from Python").
 """
 
-from .circular import CircularAfc, vertical_afc
+from .afc import CircularAfc, LoadedAfc, PaperResult, loaded_afc, paper_afc, vertical_afc
 from .continuation import Branch, continue_branch
-from .equilibrium import BearingPoint, bearing_point, static_equilibrium
 from .errors import ContactError, ConvergenceError, InputError, RjcalcError
 from .film import film_coefficients, film_force, film_force_polar
 from .hbm import HbmAfc, hbm_afc
-from .loaded import LoadedAfc, loaded_afc
+from .linear import (
+    BearingPoint,
+    StabilityResult,
+    Threshold,
+    bearing_point,
+    modes,
+    stability_map,
+    static_equilibrium,
+    threshold_speed,
+)
 from .model import (
     FILM_MODELS,
     Bearing,
@@ -23,11 +31,9 @@ from .model import (
     shaft_stiffness_from_geometry,
 )
 from .oils import dynamic_viscosity, iso_vg
-from .optimize import DesignResult, Evaluation, Variable, minimize_design
-from .paper import PaperResult, paper_afc
 from .presets import Preset, get_preset, preset_names
-from .stability import StabilityResult, Threshold, modes, stability_map, threshold_speed
-from .transient import TransientResult, TransientSweep, simulate, sweep
+from .studies import DesignResult, Evaluation, Variable, minimize_design
+from .transient import SteppedRun, TransientResult, simulate, stepped_run
 
 __all__ = [
     "FILM_MODELS",
@@ -51,7 +57,7 @@ __all__ = [
     "System",
     "Threshold",
     "TransientResult",
-    "TransientSweep",
+    "SteppedRun",
     "Variable",
     "bearing_point",
     "continue_branch",
@@ -73,7 +79,7 @@ __all__ = [
     "simulate",
     "stability_map",
     "static_equilibrium",
-    "sweep",
+    "stepped_run",
     "threshold_speed",
     "vertical_afc",
 ]

@@ -4,15 +4,15 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from rjcalc.aft import (
+from rjcalc.errors import InputError
+from rjcalc.film.linearisation import film_coefficients
+from rjcalc.hbm.aft import (
     FourierBasis,
     default_samples,
     film_force_and_jacobian,
     orbit_measures,
     peak_over_period,
 )
-from rjcalc.errors import InputError
-from rjcalc.film import film_coefficients
 from rjcalc.model import FILM_MODELS, Bearing, Rotor, Support, System
 
 C = 6e-5

@@ -20,11 +20,12 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from rjcalc.circular import vertical_afc
+from rjcalc.afc.circular import vertical_afc
 from rjcalc.errors import InputError
-from rjcalc.film import film_coefficients, film_force, film_force_polar
+from rjcalc.film.forces import film_force, film_force_polar
+from rjcalc.film.linearisation import film_coefficients
+from rjcalc.linear.rotating import rotating_state_matrix
 from rjcalc.model import Bearing, Rotor, Support, System, shaft_stiffness_from_geometry
-from rjcalc.whirl import rotating_state_matrix
 
 MU = 0.02239  # Pa s (the paper's turbine oil)
 BEARING = Bearing(diameter=0.02, length=0.02, radial_clearance=6e-5)

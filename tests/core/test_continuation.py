@@ -14,7 +14,8 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
-from rjcalc.continuation import continue_branch, continue_on_grid, newton, vector_newton
+from rjcalc.continuation.arclength import continue_branch, newton
+from rjcalc.continuation.grid import continue_on_grid, vector_newton
 from rjcalc.errors import InputError
 
 

@@ -15,12 +15,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rjcalc.circular import vertical_afc
-from rjcalc.equilibrium import static_equilibrium
+from rjcalc.afc.circular import vertical_afc
+from rjcalc.linear.equilibrium import static_equilibrium
+from rjcalc.linear.stability import modes, threshold_speed
 from rjcalc.model import Bearing, Rotor, Support, System
 from rjcalc.presets import get_preset
-from rjcalc.stability import modes, threshold_speed
-from rjcalc.transient import simulate
+from rjcalc.transient.integrate import simulate
 
 MU = 0.02
 BEARING = Bearing(diameter=0.04, length=0.02, radial_clearance=6e-5)

@@ -14,9 +14,10 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.integrate import quad
 
-from rjcalc.equilibrium import bearing_point, static_equilibrium, static_film
 from rjcalc.errors import ContactError, InputError
-from rjcalc.film import film_coefficients, film_force
+from rjcalc.film.forces import film_force
+from rjcalc.film.linearisation import film_coefficients
+from rjcalc.linear.equilibrium import bearing_point, static_equilibrium, static_film
 from rjcalc.model import STANDARD_GRAVITY, Bearing, Rotor, Support, System
 
 MU = 0.02239  # Pa s

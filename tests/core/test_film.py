@@ -13,13 +13,8 @@ from numpy.testing import assert_allclose
 from scipy.integrate import cumulative_trapezoid, quad
 
 from rjcalc.errors import ContactError
-from rjcalc.film import (
-    film_coefficients,
-    film_force,
-    film_force_polar,
-    force_scale,
-    long_pressure,
-)
+from rjcalc.film.forces import film_force, film_force_polar, force_scale, long_pressure
+from rjcalc.film.linearisation import film_coefficients
 from rjcalc.model import FILM_MODELS, Bearing
 
 MU = 0.02239  # Pa s

@@ -15,11 +15,11 @@ import scipy.linalg
 import scipy.optimize
 from numpy.testing import assert_allclose
 
-from rjcalc.aft import FourierBasis, orbit_measures
-from rjcalc.equilibrium import static_equilibrium
 from rjcalc.errors import ContactError, InputError
-from rjcalc.film import film_coefficients, film_force, film_force_polar
-from rjcalc.hbm import (
+from rjcalc.film.forces import film_force, film_force_polar
+from rjcalc.film.linearisation import film_coefficients
+from rjcalc.hbm.aft import FourierBasis, orbit_measures
+from rjcalc.hbm.balance import (
     CONVERGENCE_RTOL,
     HILL_MARGIN,
     HarmonicBalance,
@@ -27,6 +27,8 @@ from rjcalc.hbm import (
     newton,
     reference_force,
 )
+from rjcalc.linear.equilibrium import static_equilibrium
+from rjcalc.linear.stability import threshold_speed
 from rjcalc.model import (
     STANDARD_GRAVITY,
     Bearing,
@@ -35,8 +37,7 @@ from rjcalc.model import (
     System,
     shaft_stiffness_from_geometry,
 )
-from rjcalc.stability import threshold_speed
-from rjcalc.transient import simulate
+from rjcalc.transient.integrate import simulate
 
 MU = 0.02  # Pa s
 C = 6e-5  # m
@@ -452,9 +453,9 @@ def test_branch_stops_cleanly_near_contact(monkeypatch):
     # The guard must end the branch with status 2 and a reason, keeping only orbits below the
     # limit. The film itself keeps these orbits below eps ~ 0.6, so the limit is lowered to
     # 0.4 here to reach it (the mechanism, not the value, is under test).
-    import rjcalc.hbm
+    import rjcalc.hbm.balance
 
-    monkeypatch.setattr(rjcalc.hbm, "ECCENTRICITY_LIMIT", 0.4)
+    monkeypatch.setattr(rjcalc.hbm.balance, "ECCENTRICITY_LIMIT", 0.4)
     system = rigid_rotor(1e-4, "vertical")
     afc = hbm_afc(system, np.linspace(100.0, 3000.0, 30), harmonics=4)
     assert afc.status == 2

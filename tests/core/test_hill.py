@@ -3,8 +3,8 @@
 import numpy as np
 from numpy.testing import assert_allclose
 
-from rjcalc.aft import FourierBasis
-from rjcalc.hill import floquet_exponents, hill_eigenvalues, spectral_centroid
+from rjcalc.hbm.aft import FourierBasis
+from rjcalc.hbm.hill import floquet_exponents, hill_eigenvalues, spectral_centroid
 
 
 def hill_matrices(mass, damping, stiffness, basis: FourierBasis, omega: float):

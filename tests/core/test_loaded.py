@@ -11,13 +11,13 @@ import math
 import numpy as np
 import pytest
 
-from rjcalc.hbm import HbmBranch
-from rjcalc.loaded import _on_branch, loaded_afc
+from rjcalc.afc.loaded import _on_branch, loaded_afc
+from rjcalc.afc.result import AfcBranch
+from rjcalc.hbm.balance import HbmBranch
+from rjcalc.linear.stability import threshold_speed
 from rjcalc.model import rpm_to_rad_s
 from rjcalc.presets import get_preset
-from rjcalc.results import AfcBranch
-from rjcalc.stability import threshold_speed
-from rjcalc.transient import simulate
+from rjcalc.transient.integrate import simulate
 
 
 @pytest.fixture(scope="module")

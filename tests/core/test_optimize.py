@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from rjcalc import presets, stability
+from rjcalc import presets
 from rjcalc.errors import InputError
+from rjcalc.linear import stability
 from rjcalc.model import rpm_to_rad_s
-from rjcalc.optimize import (
+from rjcalc.studies.optimize import (
     CONVERGED,
     MAX_EVALUATIONS,
     MAX_GENERATIONS,

@@ -9,9 +9,10 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq, minimize_scalar, root
 
-from rjcalc import paper, transient
+from rjcalc import transient
+from rjcalc.afc import paper, paper_model
 from rjcalc.errors import InputError
-from rjcalc.film import film_force, film_force_polar
+from rjcalc.film.forces import film_force, film_force_polar
 from rjcalc.model import Bearing, Rotor, Support, System, rpm_to_rad_s
 
 SEED = 20261212  # every test draws from its own generator: results do not depend on test order
@@ -31,13 +32,13 @@ def rigid_on_elastic(stiffness=14500.0, damping=21.0, journal_mass=0.05, unbalan
     )
 
 
-def model_with_damping(d: float) -> paper.EquivalentModel:
+def model_with_damping(d: float) -> paper_model.EquivalentModel:
     """Equivalent model with m = 5 kg, c = 29 kN/m and the paper's ``D = d``."""
     k1 = d * np.sqrt(29000.0 * 5.0)
     system = System(
         rotor=Rotor(mass=5.0), bearing=BEARING, viscosity=MU, support=Support(0.1, 14500.0, k1 / 2)
     )
-    return paper.equivalent_model(system)
+    return paper_model.equivalent_model(system)
 
 
 # --- eqs. (11) and (12) --------------------------------------------------------------------------
@@ -58,8 +59,8 @@ def _residual_scale(a, chi, alpha, damping):
 
 def test_corrected_eq12_satisfies_eq11():
     chi, alpha, damping = _random_parameters()
-    a, gamma = paper.corrected_eq12(chi, alpha, damping)
-    r1, r2 = paper.eq11_residual(a, gamma, chi, alpha, damping)
+    a, gamma = paper_model.corrected_eq12(chi, alpha, damping)
+    r1, r2 = paper_model.eq11_residual(a, gamma, chi, alpha, damping)
     scale = _residual_scale(a, chi, alpha, damping)
     # closed form in double precision: a few ulp of the largest term
     assert np.max(np.abs(r1) / scale) < 1e-12
@@ -68,8 +69,8 @@ def test_corrected_eq12_satisfies_eq11():
 
 def test_printed_eq12_does_not_satisfy_eq11():
     chi, alpha, damping = _random_parameters()
-    a, gamma = paper.printed_eq12(chi, alpha, damping)
-    r1, r2 = paper.eq11_residual(a, gamma, chi, alpha, damping)
+    a, gamma = paper_model.printed_eq12(chi, alpha, damping)
+    r1, r2 = paper_model.eq11_residual(a, gamma, chi, alpha, damping)
     relative = np.hypot(r1, r2) / _residual_scale(a, chi, alpha, damping)
     # the printed formulas miss (11) by O(1) of its terms, not by round-off
     assert np.median(relative) > 0.1
@@ -84,27 +85,29 @@ def test_corrected_eq12_is_the_unique_solution():
     da = damping * alpha
     matrix = np.stack([np.stack([1 - alpha**2, da], -1), np.stack([da, alpha**2 - 1], -1)], -2)
     p, q = np.linalg.solve(matrix, np.stack([chi, da * chi], -1)[..., None])[..., 0].T
-    a, gamma = paper.corrected_eq12(chi, alpha, damping)
+    a, gamma = paper_model.corrected_eq12(chi, alpha, damping)
     assert_allclose(a, np.hypot(p, q), rtol=1e-12)  # conditioning of the 2x2 solve
     assert_allclose(gamma, np.arctan2(q, p), rtol=1e-12, atol=1e-14)
 
 
 def test_whirl_alpha_inverts_the_phase():
     _, alpha, damping = _random_parameters(500)
-    _, gamma = paper.corrected_eq12(0.5, alpha, damping)
+    _, gamma = paper_model.corrected_eq12(0.5, alpha, damping)
     keep = gamma < np.pi / 2  # the film's phase lies in (0, 90°]
-    found = paper.whirl_alpha(np.tan(gamma[keep]), damping[keep])
+    found = paper_model.whirl_alpha(np.tan(gamma[keep]), damping[keep])
     assert_allclose(found, alpha[keep], rtol=1e-12)  # bisection to 2^-60
     # 90° phase: alpha = 1/sqrt(1 - D^2), the paper's printed "definition", for D < 1 only
-    assert_allclose(paper.whirl_alpha(np.inf, 0.6), 1 / np.sqrt(1 - 0.36), rtol=1e-14)
-    assert np.isnan(paper.whirl_alpha(np.inf, 1.5))
-    assert np.isnan(paper.whirl_alpha(1.0, 0.0))
+    assert_allclose(paper_model.whirl_alpha(np.inf, 0.6), 1 / np.sqrt(1 - 0.36), rtol=1e-14)
+    assert np.isnan(paper_model.whirl_alpha(np.inf, 1.5))
+    assert np.isnan(paper_model.whirl_alpha(1.0, 0.0))
 
 
 # --- the closure: whirl orbits -------------------------------------------------------------------
 
 
-def _direct_orbit(model: paper.EquivalentModel, speed: float, guess: np.ndarray) -> np.ndarray:
+def _direct_orbit(
+    model: paper_model.EquivalentModel, speed: float, guess: np.ndarray
+) -> np.ndarray:
     """Circular whirl orbit of the eq. (9) model at spin ``speed`` solved directly.
 
     Unknowns ``[chi, Omega, Re a, Im a]`` with rotor ``delta a``, journal ``delta chi`` (real at
@@ -132,8 +135,8 @@ def _direct_orbit(model: paper.EquivalentModel, speed: float, guess: np.ndarray)
 
 @pytest.mark.parametrize("chi", [0.05, 0.3, 0.6, 0.85])
 def test_whirl_orbits_agree_with_direct_orbit_solve(chi):
-    model = paper.equivalent_model(rigid_on_elastic())
-    orbit = paper.whirl_orbits(model, np.array([chi]))
+    model = paper_model.equivalent_model(rigid_on_elastic())
+    orbit = paper_model.whirl_orbits(model, np.array([chi]))
     expected = np.array(
         [
             chi,
@@ -151,7 +154,7 @@ def test_whirl_orbits_agree_with_direct_orbit_solve(chi):
 
 def test_paper_afc_samples_orbits_at_the_requested_speeds():
     system = rigid_on_elastic()
-    model = paper.equivalent_model(system)
+    model = paper_model.equivalent_model(system)
     lo, hi = paper.paper_afc(system, [100.0]).whirl_speed_range
     speeds = np.linspace(lo, hi, 7)[1:-1]
     result = paper.paper_afc(system, speeds)
@@ -162,7 +165,7 @@ def test_paper_afc_samples_orbits_at_the_requested_speeds():
         branch.speeds, branch.eccentricity_ratio, branch.whirl_ratio, strict=True
     ):
         guess = np.array([chi, ratio * speed, 0.5, -0.5])
-        orbit = paper.whirl_orbits(model, np.array([chi]))
+        orbit = paper_model.whirl_orbits(model, np.array([chi]))
         guess[2:] = orbit.a[0] * np.array([np.cos(orbit.gamma[0]), -np.sin(orbit.gamma[0])]) * 1.02
         found = _direct_orbit(model, speed, guess)
         assert_allclose(found[:2], [chi, ratio * speed], rtol=1e-9)
@@ -182,30 +185,32 @@ def test_rigid_shaft_journal_moves_with_rotor():
 def test_centred_film_coefficient_long_half_closed_form():
     # DESIGN §2 long half film: F_t = (6 pi mu L R^3/C^2) eps w/((2+eps^2)sqrt(1-eps^2))
     # -> k_t = 3 pi mu L R^3 / C^3 at eps -> 0 (error O(eps^2) = 1e-12 at eps = 1e-6)
-    model = paper.equivalent_model(rigid_on_elastic())
+    model = paper_model.equivalent_model(rigid_on_elastic())
     r, length, c = BEARING.radius, BEARING.length, BEARING.radial_clearance
     assert_allclose(
-        paper.centred_film_coefficient(model), 3 * np.pi * MU * length * r**3 / c**3, rtol=1e-10
+        paper_model.centred_film_coefficient(model),
+        3 * np.pi * MU * length * r**3 / c**3,
+        rtol=1e-10,
     )
 
 
 @pytest.mark.parametrize("support_damping", [5.0, 21.0, 80.0])
 def test_onset_is_the_eigenvalue_crossing(support_damping):
     system = rigid_on_elastic(damping=support_damping)
-    model = paper.equivalent_model(system)
-    onset, whirl = paper.whirl_onset(model)
+    model = paper_model.equivalent_model(system)
+    onset, whirl = paper_model.whirl_onset(model)
 
     def growth(speed):
-        return np.max(paper.centred_eigenvalues(model, [speed]).real)
+        return np.max(paper_model.centred_eigenvalues(model, [speed]).real)
 
     crossing = brentq(growth, 0.5 * onset, 2.0 * onset, xtol=1e-12, rtol=1e-14)
     # two routes to the same neutral circular mode: the eigenvalue root (brentq to 1e-14) and
     # the closure's chi -> 0 limit in closed form
     assert_allclose(crossing, onset, rtol=1e-10)
-    critical = paper.centred_eigenvalues(model, [crossing])[0]
+    critical = paper_model.centred_eigenvalues(model, [crossing])[0]
     assert_allclose(critical[np.argmax(critical.real)].imag, whirl, rtol=1e-8)
     # the parametrised branch tends to the same point (error O(chi) at chi = 1e-7)
-    start = paper.whirl_orbits(model, np.array([1e-7]))
+    start = paper_model.whirl_orbits(model, np.array([1e-7]))
     assert_allclose([start.speed[0], start.whirl[0]], [onset, whirl], rtol=1e-5)
 
 
@@ -216,15 +221,15 @@ def test_onset_limit_of_small_damping():
     # Checked against the eigenvalue crossing found by brentq, not against whirl_onset's formula.
     for d in (1e-2, 1e-3):
         model = model_with_damping(d)
-        wn, kt = model.natural_frequency, paper.centred_film_coefficient(model)
+        wn, kt = model.natural_frequency, paper_model.centred_film_coefficient(model)
         asymptote = 2 * wn + model.mass * wn**2 / (2 * kt * d)
 
         def growth(speed, model=model):
-            return np.max(paper.centred_eigenvalues(model, [speed]).real)
+            return np.max(paper_model.centred_eigenvalues(model, [speed]).real)
 
         crossing = brentq(growth, 0.5 * asymptote, 2.0 * asymptote, xtol=1e-10, rtol=1e-14)
         assert_allclose(crossing, asymptote, rtol=d**2)  # the O(D^2) correction, with margin
-        onset, whirl = paper.whirl_onset(model)
+        onset, whirl = paper_model.whirl_onset(model)
         assert_allclose(onset, crossing, rtol=1e-10)
         assert_allclose(whirl, wn, rtol=d**2)  # 1/sqrt(1-D^2) - 1 ~ D^2/2
 
@@ -240,7 +245,7 @@ def test_no_whirl_without_damping_of_the_elastic_element():
 
 def test_no_onset_for_heavy_damping():
     model = model_with_damping(1.5)
-    assert paper.whirl_onset(model) is None
+    assert paper_model.whirl_onset(model) is None
 
 
 # --- stability of the whirl orbits ---------------------------------------------------------------
@@ -254,10 +259,10 @@ def test_whirl_eigenvalues_near_hopf_follow_the_normal_form():
     # -2 Re lambda(omega). Checked against centred_eigenvalues (fixed frame, a separate
     # formulation); relative error O(chi^2) = 1e-4 at chi = 1e-2, plus the 1e-10 of the
     # finite-difference film Jacobian.
-    model = paper.equivalent_model(rigid_on_elastic(), film_model="short_full")
-    orbit = paper.whirl_orbits(model, np.array([1e-2]))
-    eig = paper.whirl_eigenvalues(model, orbit)[0]
-    centred = paper.centred_eigenvalues(model, orbit.speed)[0]
+    model = paper_model.equivalent_model(rigid_on_elastic(), film_model="short_full")
+    orbit = paper_model.whirl_orbits(model, np.array([1e-2]))
+    eig = paper_model.whirl_eigenvalues(model, orbit)[0]
+    centred = paper_model.centred_eigenvalues(model, orbit.speed)[0]
     critical = np.argmax(centred.real)
     amplitude_mode = eig[np.argmin(np.abs(eig))]
     assert_allclose(amplitude_mode, -2 * centred[critical].real, rtol=1e-3)
@@ -268,9 +273,9 @@ def test_whirl_eigenvalues_near_hopf_follow_the_normal_form():
 
 
 def test_whirl_eigenvalues_drop_only_the_phase_mode():
-    model = paper.equivalent_model(rigid_on_elastic())
-    orbits = paper.whirl_orbits(model, np.array([0.2, 0.5, 0.8]))
-    eig = paper.whirl_eigenvalues(model, orbits)
+    model = paper_model.equivalent_model(rigid_on_elastic())
+    orbits = paper_model.whirl_orbits(model, np.array([0.2, 0.5, 0.8]))
+    eig = paper_model.whirl_eigenvalues(model, orbits)
     assert eig.shape == (3, 5)
     # the remaining eigenvalues are well away from 0 (the phase mode was the one at 0)
     assert np.min(np.abs(eig)) > 1e-3 * np.min(orbits.whirl)
@@ -285,9 +290,9 @@ def test_synchronous_response_stiff_film_limit():
     system = System(
         Rotor(5.0, 1e-5, 0.0, journal_mass=0.0), BEARING, 1e3, Support(0.075, 14500.0, 21.0)
     )
-    model = paper.equivalent_model(system)
+    model = paper_model.equivalent_model(system)
     w = rpm_to_rad_s(np.linspace(200, 3000, 30))
-    rotor, _, _ = paper.synchronous_response(model, w)
+    rotor, _, _ = paper_model.synchronous_response(model, w)
     expected = 5.0 * 1e-5 * w**2 / (-5.0 * w**2 + 29000.0 + 1j * 42.0 * w)
     assert_allclose(rotor, expected, rtol=1e-5)
 
@@ -308,18 +313,18 @@ def test_zones_are_the_unstable_runs():
 
 
 def test_equivalent_model_mappings():
-    rigid = paper.equivalent_model(rigid_on_elastic(journal_mass=0.05))
+    rigid = paper_model.equivalent_model(rigid_on_elastic(journal_mass=0.05))
     assert_allclose([rigid.mass, rigid.stiffness, rigid.damping], [5.1, 29000.0, 42.0])
     ks = 3e5
     flexible = System(Rotor(5.0, shaft_stiffness=ks), BEARING, MU, Support(0.075, 14500.0, 21.0))
-    series = paper.equivalent_model(flexible)
+    series = paper_model.equivalent_model(flexible)
     assert_allclose(series.stiffness, 1 / (1 / ks + 1 / 29000.0), rtol=1e-14)
     assert_allclose(series.damping, 42.0 * (ks / (ks + 29000.0)) ** 2, rtol=1e-14)
     with pytest.raises(InputError) as err:
-        paper.equivalent_model(System(Rotor(5.0), BEARING, MU, None))
+        paper_model.equivalent_model(System(Rotor(5.0), BEARING, MU, None))
     assert err.value.field == "support"
     with pytest.raises(InputError):
-        paper.equivalent_model(rigid_on_elastic(), film_model="infinite")
+        paper_model.equivalent_model(rigid_on_elastic(), film_model="infinite")
 
 
 def test_paper_afc_rejects_bad_speeds():
@@ -384,12 +389,12 @@ def test_stable_whirl_orbit_attracts_a_time_integration():
         viscosity=MU,
         support=Support(mass=1e-3, stiffness=14500.0, damping=21.0),
     )
-    model = paper.equivalent_model(system, film_model="short_half")
+    model = paper_model.equivalent_model(system, film_model="short_half")
     lo, hi = paper.paper_afc(system, [100.0], film_model="short_half").whirl_speed_range
     speed = 0.5 * (lo + hi)
     branch = paper.paper_afc(system, [speed], film_model="short_half").whirl[0]
     assert branch.stable[0]
-    orbit = paper.whirl_orbits(model, branch.eccentricity_ratio)
+    orbit = paper_model.whirl_orbits(model, branch.eccentricity_ratio)
     rotor, sleeve = 1.03 * orbit.rotor[0], 1.03 * orbit.support[0]
     velocity = 1j * orbit.whirl[0] * np.array([rotor, sleeve])
     start = np.array([rotor.real, rotor.imag, sleeve.real, sleeve.imag])
@@ -419,7 +424,9 @@ def test_any_film_model_runs_cleanly(film_model):
     assert (result.whirl_speed_range is None) == film_model.endswith("full")
 
 
-def _direct_rotating_jacobian(model: paper.EquivalentModel, orbit: paper.WhirlOrbits) -> np.ndarray:
+def _direct_rotating_jacobian(
+    model: paper_model.EquivalentModel, orbit: paper_model.WhirlOrbits
+) -> np.ndarray:
     """Jacobian (6, 6) of the full nonlinear rotating-frame field, by central differences.
 
     State ``[u, u', v]`` (rotor, its rate, journal) in the frame turning at ``Omega``; the
@@ -485,14 +492,14 @@ def test_whirl_eigenvalues_match_a_direct_jacobian(chi):
     system = System(
         Rotor(5.0), Bearing(0.02, 0.02, 6e-5, 2, "short_half"), MU, Support(1e-3, 14500.0, 21.0)
     )
-    model = paper.equivalent_model(system, film_model="short_half")
-    orbit = paper.whirl_orbits(model, np.array([chi]))
+    model = paper_model.equivalent_model(system, film_model="short_half")
+    orbit = paper_model.whirl_orbits(model, np.array([chi]))
     direct = np.linalg.eigvals(_direct_rotating_jacobian(model, orbit))
     phase = np.argmin(np.abs(direct))
     scale = np.max(np.abs(direct))
     assert abs(direct[phase]) < 1e-6 * scale
     expected = np.sort_complex(np.delete(direct, phase))
-    found = np.sort_complex(paper.whirl_eigenvalues(model, orbit)[0])
+    found = np.sort_complex(paper_model.whirl_eigenvalues(model, orbit)[0])
     assert_allclose(found, expected, atol=1e-6 * scale)
     assert np.all(found.real < 0)  # stable, as the time integration and rjcalc.circular say
 
@@ -503,13 +510,13 @@ def test_fold_of_the_whirl_branch():
     # Hopf point and the fold the centre is stable, the small orbit unstable, the large one
     # stable: stability exchanges at the fold and at the Hopf point.
     system = rigid_on_elastic(stiffness=145000.0, damping=21.0)
-    model = paper.equivalent_model(system, film_model="short_half")
+    model = paper_model.equivalent_model(system, film_model="short_half")
     result = paper.paper_afc(system, [100.0], film_model="short_half")
     folds = [speed for kind, speed in result.events if kind == "fold"]
     assert len(folds) == 1 and folds[0] > result.onset
     # the fold is the branch's highest speed: independent bounded scalar search on omega(chi)
     search = minimize_scalar(
-        lambda chi: -paper.whirl_orbits(model, np.array([chi])).speed[0],
+        lambda chi: -paper_model.whirl_orbits(model, np.array([chi])).speed[0],
         bounds=(1e-5, 0.05),
         method="bounded",
         options={"xatol": 1e-12},
@@ -524,7 +531,7 @@ def test_fold_of_the_whirl_branch():
     assert not orbits[0].stable[0] and orbits[1].stable[0]
     for branch in orbits:
         chi, ratio = branch.eccentricity_ratio[0], branch.whirl_ratio[0]
-        orbit = paper.whirl_orbits(model, np.array([chi]))
+        orbit = paper_model.whirl_orbits(model, np.array([chi]))
         expected = np.array(
             [
                 chi,
@@ -565,5 +572,5 @@ def test_without_hopf_point_the_branch_reaches_infinite_speed():
     low, high = result.whirl_speed_range
     assert result.onset is None and math.isinf(high) and 0 < low < 100.0
     model = result.model
-    orbits = paper.whirl_orbits(model, np.array([1e-4, 1e-6, 1e-8]))
+    orbits = paper_model.whirl_orbits(model, np.array([1e-4, 1e-6, 1e-8]))
     assert np.all(np.diff(orbits.speed) > 0) and orbits.speed[-1] > 1e3 * orbits.speed[0]

@@ -9,7 +9,8 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
-from rjcalc import oils, paper, presets
+from rjcalc import oils, presets
+from rjcalc.afc import paper
 from rjcalc.errors import InputError
 from rjcalc.model import STANDARD_GRAVITY, System, rad_s_to_rpm
 
@@ -137,11 +138,11 @@ def test_paper_presets_run_the_paper_method(name):
 
 
 def test_textbook_presets_behave_as_described():
-    # The descriptions' claims, checked with the linear stability module (rjcalc.stability):
+    # The descriptions' claims, checked with the linear stability module (rjcalc.linear.stability):
     # the Lund case has a threshold with whirl ratio near 1/2 (Lund 1987); the Jeffcott rotor
     # goes unstable near twice its first critical (Newkirk & Taylor: 'about twice'; the damped
     # film lowers it somewhat); flexible damped supports raise the threshold (Lund 1965).
-    from rjcalc import stability  # local: the only cross-module check of this file
+    from rjcalc.linear import stability  # local: the only cross-module check of this file
 
     def threshold(name):
         preset = presets.get_preset(name)

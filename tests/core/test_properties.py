@@ -44,9 +44,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rjcalc.circular import vertical_afc
-from rjcalc.equilibrium import bearing_point
-from rjcalc.film import ECCENTRICITY_LIMIT, film_force, force_scale
+from rjcalc.afc.circular import vertical_afc
+from rjcalc.film.forces import ECCENTRICITY_LIMIT, film_force, force_scale
+from rjcalc.linear.equilibrium import bearing_point
 from rjcalc.model import FILM_MODELS, Bearing, Rotor, System
 
 FAST = settings(max_examples=200, deadline=None, derandomize=True, database=None)

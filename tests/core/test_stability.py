@@ -17,11 +17,11 @@ from numpy.testing import assert_allclose
 from scipy.optimize import brentq, fsolve
 from test_equilibrium import MU, C, L, R, short_half_coefficients, short_half_load
 
-from rjcalc import equilibrium
-from rjcalc.equilibrium import bearing_point, static_film
 from rjcalc.errors import ContactError, InputError
-from rjcalc.model import STANDARD_GRAVITY, Bearing, Rotor, Support, System
-from rjcalc.stability import (
+from rjcalc.film import forces
+from rjcalc.linear import equilibrium
+from rjcalc.linear.equilibrium import bearing_point, static_film
+from rjcalc.linear.stability import (
     film_selection,
     linear_system,
     modes,
@@ -29,6 +29,7 @@ from rjcalc.stability import (
     state_matrix,
     threshold_speed,
 )
+from rjcalc.model import STANDARD_GRAVITY, Bearing, Rotor, Support, System
 
 N_BEARINGS = 2
 
@@ -109,10 +110,8 @@ def test_threshold_speed_costs_few_film_evaluations(monkeypatch):
 
         return wrapped
 
-    monkeypatch.setattr(equilibrium, "film_force", counting("cartesian", equilibrium.film_force))
-    monkeypatch.setattr(
-        equilibrium, "film_force_polar", counting("polar", equilibrium.film_force_polar)
-    )
+    monkeypatch.setattr(equilibrium, "film_force", counting("cartesian", forces.film_force))
+    monkeypatch.setattr(equilibrium, "film_force_polar", counting("polar", forces.film_force_polar))
     for mass in (0.5, 5.0, 50.0):
         calls.update(cartesian=0, polar=0)
         assert threshold_speed(rigid_rotor(mass), 100.0, 5000.0) is not None

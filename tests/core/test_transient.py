@@ -22,12 +22,15 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy import optimize
 
-from rjcalc.equilibrium import static_equilibrium
 from rjcalc.errors import InputError
-from rjcalc.film import ECCENTRICITY_LIMIT, film_coefficients, film_force, film_force_polar
+from rjcalc.film.forces import ECCENTRICITY_LIMIT, film_force, film_force_polar
+from rjcalc.film.linearisation import film_coefficients
+from rjcalc.linear.equilibrium import static_equilibrium
 from rjcalc.model import FILM_MODELS, STANDARD_GRAVITY, Bearing, Rotor, Support, System
-from rjcalc.spectrum import harmonic_mask, nonperiodic_trend, orbit_change, orbit_spectrum
-from rjcalc.transient import Equations, ramp, simulate, sweep
+from rjcalc.transient.equations import Equations
+from rjcalc.transient.integrate import simulate
+from rjcalc.transient.runs import ramp, stepped_run
+from rjcalc.transient.spectrum import harmonic_mask, nonperiodic_trend, orbit_change, orbit_spectrum
 
 MU = 0.02  # Pa s
 C = 50e-6  # radial clearance [m]
@@ -348,7 +351,7 @@ def test_jeffcott_rotor_whips_locked_on_its_natural_frequency():
     system = jeffcott_horizontal()
     omega_n = math.sqrt(1e6 / 10.0)
     factors = np.array([1.5, 2.5, 3.0])
-    run = sweep(system, factors * omega_n, revolutions=80, steady_revolutions=20)
+    run = stepped_run(system, factors * omega_n, revolutions=80, steady_revolutions=20)
     below = run.regime[0] == "synchronous" or 0.4 < run.whirl_frequency_ratio[0] <= 0.5
     assert below
     assert list(run.regime[1:]) == ["self_excited", "self_excited"]
@@ -469,7 +472,7 @@ def test_sweep_continues_each_speed_like_one_continuous_integration():
     # revolutions here). Solver restarts change the step sequence only: rtol 1e-5 (10x rtol).
     system, omega = horizontal_flexible(2e-6), 300.0
     single = simulate(system, omega, revolutions=40, steady_revolutions=10)
-    chained = sweep(system, [omega, omega], revolutions=20, steady_revolutions=10)
+    chained = stepped_run(system, [omega, omega], revolutions=20, steady_revolutions=10)
     assert_allclose(chained.rotor_amplitude[1], single.rotor_amplitude, rtol=1e-5)
     assert_allclose(chained.journal_amplitude[1], single.journal_amplitude, rtol=1e-5)
     assert list(chained.status) == [0, 0]
@@ -480,7 +483,7 @@ def test_run_down_from_whip_returns_to_synchronous():
     # above), synchronous again at 1.5 omega_n; arrays follow the integration order.
     system = jeffcott_horizontal()
     omega_n = math.sqrt(1e6 / 10.0)
-    run = sweep(
+    run = stepped_run(
         system,
         omega_n * np.array([1.5, 2.5]),
         direction="down",
@@ -509,8 +512,8 @@ def test_whirl_persists_on_run_down_below_the_threshold():
     k = int(np.argmax(np.array(rates) > 0))
     threshold = optimize.brentq(lambda w: linear_growth_rate(system, w), grid[k - 1], grid[k])
     options = {"revolutions": 80, "steady_revolutions": 20}
-    up = sweep(system, threshold * np.array([0.8, 0.95, 1.3]), direction="up", **options)
-    down = sweep(system, threshold * np.array([0.95, 0.95, 1.3]), direction="down", **options)
+    up = stepped_run(system, threshold * np.array([0.8, 0.95, 1.3]), direction="up", **options)
+    down = stepped_run(system, threshold * np.array([0.95, 0.95, 1.3]), direction="down", **options)
     assert list(up.regime) == ["synchronous", "synchronous", "self_excited"]
     assert list(down.regime) == ["self_excited"] * 3
     assert np.all((down.whirl_frequency_ratio > 0.45) & (down.whirl_frequency_ratio < 0.55))

@@ -8,7 +8,8 @@ import pytest
 from fastapi.testclient import TestClient
 from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM, number, parse_csv, strict_json
 
-from rjcalc import circular, hbm, loaded, paper
+from rjcalc.afc import circular, loaded, paper
+from rjcalc.hbm import balance
 from rjcalc.model import rpm_to_rad_s
 from service import analyses
 from service.schemas.afc import AfcRequest
@@ -218,7 +219,7 @@ def test_hbm_fixed_truncation_matches_core(client: TestClient) -> None:
                "hbm": {"harmonics": 2, "whirl_samples": 0}}  # fmt: skip
     body = client.post("/v1/afc", json=request).json()
     speeds = np.asarray(rpm_to_rad_s(np.linspace(500.0, 20000.0, 20)))
-    core = hbm.hbm_afc(SystemIn.model_validate(HORIZONTAL_RIGID).to_core(), speeds, harmonics=2)
+    core = balance.hbm_afc(SystemIn.model_validate(HORIZONTAL_RIGID).to_core(), speeds, harmonics=2)
     for got, want in zip(body["branches"], core.branches, strict=True):
         _assert_branch_equal(got, want)
     assert any("2 harmonics" in note for note in body["notes"])

@@ -10,7 +10,7 @@ import pytest
 from fastapi.testclient import TestClient
 from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM, system
 
-from rjcalc import equilibrium
+from rjcalc.linear import equilibrium
 from rjcalc.model import STANDARD_GRAVITY, Bearing, rpm_to_rad_s
 from service.config import Settings
 from service.main import create_app

@@ -10,7 +10,7 @@ import pytest
 from fastapi.testclient import TestClient
 from service_cases import HORIZONTAL_RIGID, number, parse_csv, strict_json, system
 
-from rjcalc import stability as core_stability
+from rjcalc.linear import stability
 from rjcalc.model import rad_s_to_rpm, rpm_to_rad_s
 from service import analyses
 from service.config import Settings
@@ -29,7 +29,7 @@ def test_matches_core_and_contract(client: TestClient) -> None:
     assert {"speed_rpm", "modes"} <= body["campbell"].keys()
     assert {"frequency_hz", "log_decrement", "direction"} == set(body["campbell"]["modes"][0])
     speeds = rpm_to_rad_s(np.linspace(1000.0, 20000.0, 120))
-    core = core_stability.stability_map(SystemIn.model_validate(HORIZONTAL_RIGID).to_core(), speeds)
+    core = stability.stability_map(SystemIn.model_validate(HORIZONTAL_RIGID).to_core(), speeds)
     assert body["threshold_rpm"] == pytest.approx(rad_s_to_rpm(core.threshold), rel=1e-14)
     assert body["whirl_ratio"] == core.whirl_ratio
     modes = body["campbell"]["modes"]

@@ -15,7 +15,8 @@ import pytest
 from fastapi.testclient import TestClient
 from service_cases import VERTICAL_SYSTEM, system
 
-from rjcalc import presets, stability
+from rjcalc import presets
+from rjcalc.linear import stability
 from rjcalc.model import rad_s_to_rpm
 from service.config import Settings
 from service.main import create_app

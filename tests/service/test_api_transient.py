@@ -81,7 +81,7 @@ def test_sweep_and_transient_afc(client: TestClient) -> None:
     ).json()
     system = SystemIn.model_validate(VERTICAL_SYSTEM).to_core()
     speeds = np.asarray(rpm_to_rad_s(np.array([2000.0, 6000.0])))
-    up = transient.sweep(system, speeds, direction="up", revolutions=16, steady_revolutions=6)
+    up = transient.stepped_run(system, speeds, direction="up", revolutions=16, steady_revolutions=6)
     assert body["sweep"]["rotor_amplitude_m"] == pytest.approx(list(up.rotor_amplitude), rel=1e-9)
     assert body["sweep"]["regime"] == [str(r) for r in up.regime]
     assert body["rotor_amplitude_m"] == pytest.approx(up.rotor_amplitude[-1], rel=1e-9)

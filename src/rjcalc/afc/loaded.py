@@ -4,7 +4,7 @@ Harmonic balance (:func:`rjcalc.hbm.hbm_afc`) gives the synchronous unbalance or
 Floquet stability over the whole range, through folds. Where that orbit is unstable (beyond a
 Neimark–Sacker point: oil whirl / oil whip) the machine shows a quasi-periodic motion that no
 periodic method represents; there the response comes from time integration of the full
-equations (:func:`rjcalc.transient.sweep`), run up and run down through a sample of the
+equations (:func:`rjcalc.transient.stepped_run`), run up and run down through a sample of the
 requested speeds so that a whirl persisting below its onset on run-down (hysteresis) is seen
 (DESIGN.md §4 "Horizontal rotor" and "Transient"; issue 3 item 4).
 
@@ -26,12 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .aft import FourierBasis, orbit_measures
-from .errors import InputError
-from .hbm import HarmonicBalance, HbmAfc, HbmBranch, hbm_afc, newton, reference_force
-from .model import System
-from .results import AfcBranch, Response, Zone
-from .transient import TransientSweep, sweep
+from ..errors import InputError
+from ..hbm.aft import FourierBasis, orbit_measures
+from ..hbm.balance import HarmonicBalance, HbmAfc, HbmBranch, hbm_afc, newton, reference_force
+from ..model import System
+from ..transient.runs import SteppedRun, stepped_run
+from .result import AfcBranch, Response, Zone
 
 #: Largest number of speeds integrated in time per sweep direction in unstable regions.
 WHIRL_SAMPLES = 8
@@ -67,8 +67,8 @@ class LoadedAfc:
     onset: float | None
     extinction: float | None
     hbm: HbmAfc
-    up: TransientSweep | None
-    down: TransientSweep | None
+    up: SteppedRun | None
+    down: SteppedRun | None
     status: int
     message: str
 
@@ -174,7 +174,7 @@ def _sample(speeds: np.ndarray, count: int) -> np.ndarray:
     return speeds[np.unique(np.linspace(0, speeds.size - 1, count).round().astype(int))]
 
 
-def _response(speeds, sync, run: TransientSweep | None) -> Response:
+def _response(speeds, sync, run: SteppedRun | None) -> Response:
     """Stable synchronous points plus the transient points of ``run``, in ascending speed."""
     keep = sync["stable"] & np.isfinite(sync["rotor_amplitude"])
     columns = {
@@ -203,7 +203,7 @@ def _response(speeds, sync, run: TransientSweep | None) -> Response:
     return Response(**{k: v[order] for k, v in columns.items()})
 
 
-def _whirl_branch(run: TransientSweep | None) -> AfcBranch | None:
+def _whirl_branch(run: SteppedRun | None) -> AfcBranch | None:
     if run is None:
         return None
     hit = run.regime == "self_excited"
@@ -296,9 +296,9 @@ def loaded_afc(
         onset = max((w for w in onsets if w <= first * (1 + GRID_RTOL)), default=first)
     if unstable.any() and whirl_samples > 0:
         hot = _sample(speeds[unstable], whirl_samples)
-        up = sweep(system, hot, direction="up", **options)
+        up = stepped_run(system, hot, direction="up", **options)
         below = speeds[(speeds < hot[0]) & ~unstable][-HYSTERESIS_PROBES:]
-        down = sweep(system, np.concatenate([below, hot]), direction="down", **options)
+        down = stepped_run(system, np.concatenate([below, hot]), direction="down", **options)
         still = down.speed[down.regime == "self_excited"]
         extinction = float(still.min()) if still.size else None
     run_up = _response(speeds, sync_up, up)

@@ -27,9 +27,9 @@ from functools import cached_property
 
 import numpy as np
 
-from .errors import InputError
-from .film import film_force
-from .model import Bearing, System
+from ..errors import InputError
+from ..film.forces import film_force
+from ..model import Bearing, System
 
 #: Relative step of the central differences of the film force (displacement step ``h C``,
 #: velocity step ``h C omega``): truncation ``O(h^2)`` ~ 1e-12, rounding ~ 1e-16/h ~ 1e-10.

@@ -28,15 +28,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ContactError, InputError
-from .film import (
+from ..errors import ContactError, InputError
+from ..film.forces import (
     ECCENTRICITY_LIMIT,
     NEAR_CONTACT_ECCENTRICITY,
-    film_coefficients,
     film_force,
     film_force_polar,
 )
-from .model import STANDARD_GRAVITY, Bearing, System, speed_text
+from ..film.linearisation import film_coefficients
+from ..model import STANDARD_GRAVITY, Bearing, System, speed_text
 
 #: Relative step of the central differences (displacement ``h C``, velocity ``h C omega``), as
 #: in :func:`rjcalc.film.film_coefficients`: truncation O(h^2) ~ 1e-12, rounding ~ 1e-10.

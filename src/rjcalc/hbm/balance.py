@@ -37,14 +37,15 @@ from functools import cached_property
 import numpy as np
 import scipy.optimize
 
+from ..afc.result import AfcBranch
+from ..continuation.arclength import continue_branch
+from ..continuation.grid import describe_lam
+from ..errors import ContactError, ConvergenceError, InputError
+from ..film.forces import ECCENTRICITY_LIMIT, force_scale
+from ..linear.equilibrium import static_equilibrium
+from ..model import System, check_speeds, speed_text
 from .aft import FourierBasis, default_samples, film_force_and_jacobian, orbit_measures
-from .continuation import continue_branch, describe_lam
-from .equilibrium import static_equilibrium
-from .errors import ContactError, ConvergenceError, InputError
-from .film import ECCENTRICITY_LIMIT, force_scale
 from .hill import floquet_exponents
-from .model import System, check_speeds, speed_text
-from .results import AfcBranch
 
 logger = logging.getLogger(__name__)
 

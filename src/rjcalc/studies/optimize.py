@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import NonlinearConstraint, differential_evolution
 
-from .errors import InputError
+from ..errors import InputError
 
 #: Most design variables in one problem (the service has seven paths; DE needs a population
 #: of several times the dimension, so more variables would not fit a sensible budget anyway).

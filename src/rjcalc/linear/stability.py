@@ -42,9 +42,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from ..errors import InputError
+from ..model import System, check_speeds, speed_text
 from .equilibrium import equilibrium_eccentricity, equilibrium_linearisation, static_film
-from .errors import InputError
-from .model import System, check_speeds, speed_text
 
 #: A pair is oscillatory when ``Im lambda > OSCILLATORY_TOL * |lambda|`` (rounding of real roots).
 OSCILLATORY_TOL = 1e-9

@@ -1,0 +1,415 @@
+"""The exact vertical-rotor AFC: branches of circular orbits, their stability and events.
+
+The orbits and their continuation are in :mod:`rjcalc.afc.circular_orbits` (synchronous) and
+:mod:`rjcalc.afc.whirl` (free whirl); this module turns the traced curves into branches with
+amplitudes and rotating-frame stability (:mod:`rjcalc.linear.rotating`), finds the Hopf and fold
+events, and hands them to the common run-up/run-down and zone builder.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..continuation.grid import describe_lam, vector_newton
+from ..film.forces import NEAR_CONTACT_ECCENTRICITY
+from ..linear.rotating import (
+    COMPLEX_TOL,
+    eigenvalues,
+    fixed_frame_frequency,
+    is_stable,
+    rotating_state_matrix,
+    unstable_pairs,
+)
+from ..model import System, check_speeds, speed_text
+from .circular_orbits import (
+    CONTINUATION,
+    HOPF_ROUNDS,
+    HOPF_SUBDIVISIONS,
+    NEAR_CONTACT_REASON,
+    SPEED_STRETCH,
+    Curve,
+    Scaled,
+    _curve,
+    check_vertical,
+    synchronous_curves,
+    synchronous_phase,
+    synchronous_residual,
+)
+from .result import AfcBranch, Response, Zone
+from .whirl import whirl_curves
+
+# --- results ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class OrbitBranch(AfcBranch):
+    """One branch of circular orbits (:class:`rjcalc.results.AfcBranch`), columnar, in
+    arclength order (speeds turn back at folds).
+
+    kind: ``"synchronous"`` (unbalance orbit, whirl at the spin speed) or ``"whirl"`` (free
+    circular whirl, no unbalance). speeds [rad/s]; rotor_amplitude (disk), journal_amplitude
+    (journal, absolute), support_amplitude (sleeve) [m]: orbit radii; eccentricity_ratio
+    ``|z_j - z_s|/C``; whirl_ratio: whirl frequency / spin speed (1 for synchronous); stable:
+    no rotating-frame eigenvalue with positive real part; fold: refined fold points; grid:
+    index of the requested speed (-1 for a fold or an end point off the grid); segment: the
+    piece between folds. All (P,). status/message: how the continuation ended (0 end of the
+    range, 2 stopped by the near-contact/centre guard, -1 failed).
+    """
+
+    fold: np.ndarray
+    grid: np.ndarray
+    segment: np.ndarray
+    status: int
+    message: str
+
+
+@dataclass(frozen=True)
+class OrbitEvent:
+    """A bifurcation on a branch: kind ``"hopf"`` or ``"fold"``, speed [rad/s], the index of
+    its branch, and for a Hopf point the fixed-frame whirl ratio of the mode that crosses."""
+
+    kind: str
+    speed: float
+    branch: int
+    whirl_ratio: float | None = None
+
+
+@dataclass(frozen=True)
+class CircularAfc:
+    """Vertical-rotor AFC by exact circular orbits (:func:`vertical_afc`).
+
+    onset: speed [rad/s] where the self-excited motion starts on run-up; extinction: where it
+    ends on run-down (below the onset after a sub-critical Hopf: hysteresis); None if none.
+    status 0: all branches traced over the range; 1: some branch stopped early (near contact
+    or failure; see message).
+    """
+
+    branches: list[OrbitBranch]
+    events: list[OrbitEvent]
+    run_up: Response
+    run_down: Response
+    zones: list[Zone]
+    onset: float | None
+    extinction: float | None
+    status: int
+    message: str
+
+
+def _amplitudes(sc: Scaled, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Orbit radii [m] of disk, journal and support from scaled amplitudes ``Z/C`` (P, N)."""
+    lay = sc.system.layout
+    c = sc.system.bearing.radial_clearance
+    support = np.zeros(len(z)) if lay.support is None else c * np.abs(z[:, lay.support])
+    return c * np.abs(z[:, lay.disk]), c * np.abs(z[:, lay.journal]), support
+
+
+def _orbit_branch(sc: Scaled, curve: Curve, kind: str) -> tuple[OrbitBranch, np.ndarray]:
+    """Amplitudes and stability of a traced curve; also returns its eigenvalues (P, d)."""
+    eps, nu = curve.eps, curve.nu
+    spin = nu * sc.omega_ref
+    if kind == "synchronous":
+        x, phi = synchronous_phase(sc, eps, nu)
+        z = sc.orbit(x, nu, phi, forced=True)
+        frame, ratio = spin, np.ones_like(nu)
+    else:
+        om = curve.u[:, 1]
+        z = sc.orbit(eps.astype(complex), om, sc.film_ratio(eps, om, nu), forced=False)
+        frame, ratio = om * sc.omega_ref, om / nu
+    lam = eigenvalues(sc.system, eps, frame, spin, neutral=kind == "whirl")
+    rotor, journal, support = _amplitudes(sc, z)
+    branch = OrbitBranch(
+        kind,
+        spin,
+        rotor,
+        journal,
+        support,
+        eps,
+        ratio,
+        is_stable(lam, spin),
+        curve.fold,
+        curve.grid,
+        curve.segment,
+        curve.status,
+        # the continuation runs in SPEED_STRETCH * omega / omega_ref: report speeds
+        describe_lam(curve.message, lambda s: speed_text(s / SPEED_STRETCH * sc.omega_ref)),
+    )
+    return branch, lam
+
+
+def _crossing_rates(sc: Scaled, u: np.ndarray, nu: np.ndarray, k: np.ndarray):
+    """At synchronous orbits near ``u`` (P, 1) for speeds ``nu`` (P,): the real part of the
+    ``k``-th most unstable oscillatory eigenvalue (P,; NaN where no orbit is found), its
+    index, and the eigenvalues and eigenvectors (P, d), (P, d, d). Without unbalance the
+    orbit is the centred journal."""
+    if sc.forcing == 0.0:
+        eps, ok = np.zeros(len(nu)), np.ones(len(nu), bool)
+    else:
+        u, ok = vector_newton(synchronous_residual(sc), u, nu)
+        eps = np.where(ok, np.exp(np.where(ok, u[:, 0], 0.0)), 0.0)
+    omega = nu * sc.omega_ref
+    vals, vecs = np.linalg.eig(rotating_state_matrix(sc.system, eps, omega, omega))
+    osc_re = np.where(vals.imag > COMPLEX_TOL * omega[:, None], vals.real, -np.inf)
+    order = np.argsort(-osc_re, axis=1)
+    pick = order[np.arange(len(nu)), np.minimum(k, vals.shape[1] - 1)]
+    rate = np.where(ok, osc_re[np.arange(len(nu)), pick], np.nan)
+    return rate, pick, vals, vecs
+
+
+def _hopf_events(sc: Scaled, curve: Curve, lam: np.ndarray, index: int) -> list[OrbitEvent]:
+    """Hopf points of the synchronous curve: an oscillatory pair crossing ``Re = 0`` between
+    neighbours of one segment. Refined by nested sub-grids (all Hopf points at once,
+    :data:`HOPF_SUBDIVISIONS` points per round, then linear interpolation of the crossing real
+    part): the bracket shrinks by that factor per round, the final interpolation error is
+    second order in the last sub-cell. A bracket whose sub-grid shows no clean sign change
+    (an orbit not found there) keeps its last width."""
+    omega = curve.nu * sc.omega_ref
+    count = unstable_pairs(lam, omega)
+    idx = np.flatnonzero((count[1:] != count[:-1]) & (curve.segment[1:] == curve.segment[:-1]))
+    if idx.size == 0:
+        return []
+    k = np.minimum(count[idx], count[idx + 1])
+    lo, hi = curve.nu[idx], curve.nu[idx + 1]
+    u_lo, u_hi = curve.u[idx, 0], curve.u[idx + 1, 0]
+    r_lo = r_hi = np.full(len(idx), np.nan)
+    frac = np.linspace(0.0, 1.0, HOPF_SUBDIVISIONS)
+    rows = np.arange(len(idx))
+    for _ in range(HOPF_ROUNDS):
+        nus = lo[:, None] + frac * (hi - lo)[:, None]  # (H, S)
+        us = u_lo[:, None] + frac * (u_hi - u_lo)[:, None]
+        rate = _crossing_rates(sc, us.reshape(-1, 1), nus.reshape(-1), np.repeat(k, frac.size))[0]
+        rate = rate.reshape(nus.shape)
+        with np.errstate(invalid="ignore"):
+            change = (rate[:, :-1] * rate[:, 1:]) <= 0.0  # False where NaN
+        found = change.any(axis=1)
+        cell = np.argmax(change, axis=1)
+        lo = np.where(found, nus[rows, cell], lo)
+        hi = np.where(found, nus[rows, cell + 1], hi)
+        u_lo, u_hi = (
+            np.where(found, us[rows, cell], u_lo),
+            np.where(found, us[rows, cell + 1], u_hi),
+        )
+        r_lo = np.where(found, rate[rows, cell], r_lo)
+        r_hi = np.where(found, rate[rows, cell + 1], r_hi)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.clip(np.nan_to_num(r_lo / (r_lo - r_hi), nan=0.5), 0.0, 1.0)
+    nu_h = lo + t * (hi - lo)
+    rate, pick, vals, vecs = _crossing_rates(sc, (u_lo + t * (u_hi - u_lo))[:, None], nu_h, k)
+    n_disp = 2 * sc.system.layout.n_coords
+    events = []
+    for h in range(len(idx)):
+        omega_h = float(nu_h[h] * sc.omega_ref)
+        ratio = None
+        if np.isfinite(rate[h]):
+            val, vec = vals[h, pick[h]], vecs[h, :n_disp, pick[h]]
+            ratio = float(fixed_frame_frequency(vec, val, omega_h) / omega_h)
+        events.append(OrbitEvent("hopf", omega_h, index, ratio))
+    return events
+
+
+# --- run-up, run-down, zones ---------------------------------------------------------------------
+
+
+def _options(branches: list[OrbitBranch], kind: str, n_speeds: int) -> list[list[tuple[int, int]]]:
+    """For each requested speed, the (branch, point) pairs of that kind at that speed."""
+    opts: list[list[tuple[int, int]]] = [[] for _ in range(n_speeds)]
+    for b, br in enumerate(branches):
+        if br.kind == kind:
+            for j in np.flatnonzero(br.grid >= 0):
+                opts[br.grid[j]].append((b, int(j)))
+    return opts
+
+
+def _continuing(branches, options, current):
+    """The option on the same branch and segment as ``current``, or None."""
+    if current is None:
+        return None
+    b0, j0 = current
+    seg = branches[b0].segment[j0]
+    same = [o for o in options if o[0] == b0 and branches[b0].segment[o[1]] == seg]
+    return same[0] if same else None
+
+
+def _pick(branches, options, current):
+    """The option continuing ``current``, else the nearest in eccentricity among the stable
+    ones (a jump), else among all; None if there is none."""
+    if not options:
+        return None
+    nxt = _continuing(branches, options, current)
+    if nxt is not None:
+        return nxt
+    pool = [o for o in options if branches[o[0]].stable[o[1]]] or options
+    eps0 = 0.0 if current is None else branches[current[0]].eccentricity_ratio[current[1]]
+    return min(pool, key=lambda o: abs(branches[o[0]].eccentricity_ratio[o[1]] - eps0))
+
+
+def _walk(branches: list[OrbitBranch], order: np.ndarray, n_speeds: int):
+    """Follow the slow sweep through the speeds in ``order``: (shown (S,) of (branch, point),
+    self-excited (S,) bool).
+
+    Synchronous while its orbit is stable (jumping at folds); when it loses stability the
+    whirl takes over (the stable free whirl of largest amplitude); the whirl stays while its
+    branch continues stable, even where the synchronous orbit is stable again (hysteresis).
+    """
+    sync = _options(branches, "synchronous", n_speeds)
+    whirl = _options(branches, "whirl", n_speeds)
+    shown: list = [None] * n_speeds
+    excited = np.zeros(n_speeds, bool)
+    cur_sync = cur_whirl = None
+    for i in order:
+        nxt = _continuing(branches, whirl[i], cur_whirl)
+        cur_sync = _pick(branches, sync[i], cur_sync)
+        if nxt is not None and branches[nxt[0]].stable[nxt[1]]:
+            cur_whirl, shown[i], excited[i] = nxt, nxt, True
+            continue
+        cur_whirl = None
+        if cur_sync is not None and branches[cur_sync[0]].stable[cur_sync[1]]:
+            shown[i] = cur_sync
+            continue
+        stable_whirl = [o for o in whirl[i] if branches[o[0]].stable[o[1]]]
+        excited[i] = True
+        if stable_whirl:
+            cur_whirl = max(stable_whirl, key=lambda o: branches[o[0]].rotor_amplitude[o[1]])
+            shown[i] = cur_whirl
+        else:
+            shown[i] = cur_sync
+    return shown, excited
+
+
+def _response(branches, speeds: np.ndarray, shown, excited) -> Response:
+    """Columnar :class:`Response` of the points shown; NaN amplitudes where none exists."""
+    fields = (
+        "rotor_amplitude",
+        "journal_amplitude",
+        "support_amplitude",
+        "eccentricity_ratio",
+        "whirl_ratio",
+    )
+    cols = {f: np.full(len(speeds), np.nan) for f in fields}
+    for b, br in enumerate(branches):
+        at = [(i, pt[1]) for i, pt in enumerate(shown) if pt is not None and pt[0] == b]
+        if at:
+            i, j = np.array(at).T
+            for f in fields:
+                cols[f][i] = getattr(br, f)[j]
+    regime = np.where(excited, "self_excited", "synchronous").astype(object)
+    regime[~(cols["eccentricity_ratio"] < NEAR_CONTACT_ECCENTRICITY)] = "near_contact"
+    return Response(speeds, regime=regime, **cols)
+
+
+def _zones(speeds, branches, events, up, down) -> list[Zone]:
+    """Contiguous runs of speeds that are self-excited on run-up or on run-down.
+
+    ``up`` and ``down``: (response, shown, excited) of each sweep."""
+    mask = up[2] | down[2]
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    zones = []
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        ratios = np.concatenate([r.whirl_ratio[a:b][m[a:b]] for r, _, m in (up, down)])
+        ratios = ratios[np.isfinite(ratios) & (ratios != 1.0)]
+        amps = np.concatenate([r.rotor_amplitude[a:b][m[a:b]] for r, _, m in (up, down)])
+        zones.append(
+            Zone(
+                float(speeds[a]),
+                float(speeds[b - 1]),
+                float(ratios.min()) if ratios.size else None,
+                float(ratios.max()) if ratios.size else None,
+                float(np.nanmax(amps)) if np.isfinite(amps).any() else 0.0,
+                _onset(speeds, up[2], events, a, b),
+                _extinction(speeds, branches, events, down[1], down[2], a, b),
+            )
+        )
+    return zones
+
+
+def _onset(speeds, excited_up, events, a: int, b: int) -> float | None:
+    """First self-excited speed on run-up in ``speeds[a:b]``, refined to a Hopf point in the
+    step before it."""
+    hit = a + np.flatnonzero(excited_up[a:b])
+    if hit.size == 0:
+        return None
+    i = hit[0]
+    if i == 0:
+        return float(speeds[0])
+    hopf = [e.speed for e in events if e.kind == "hopf" and speeds[i - 1] < e.speed <= speeds[i]]
+    return float(min(hopf)) if hopf else float(speeds[i])
+
+
+def _extinction(speeds, branches, events, shown_down, excited_down, a: int, b: int):
+    """Lowest self-excited speed on run-down in ``speeds[a:b]``, refined to the end of the
+    whirl branch shown there or to the Hopf point where the synchronous orbit recovers."""
+    hit = a + np.flatnonzero(excited_down[a:b])
+    if hit.size == 0:
+        return None
+    i = hit[0]
+    if i == 0:
+        return float(speeds[0])
+    pt = shown_down[i]
+    if pt is not None and branches[pt[0]].kind == "whirl":
+        br = branches[pt[0]]
+        ends = [float(np.min(br.speeds[br.segment == br.segment[pt[1]]]))]
+    else:
+        ends = [e.speed for e in events if e.kind == "hopf"]
+    inside = [s for s in ends if speeds[i - 1] <= s <= speeds[i]]
+    return max(inside) if inside else float(speeds[i])
+
+
+def vertical_afc(system: System, speeds: np.ndarray) -> CircularAfc:
+    """Amplitude–frequency characteristic of a vertical rotor by exact circular orbits.
+
+    Synchronous unbalance orbits and free circular whirl orbits (module docstring), continued
+    in speed through their folds, with rotating-frame stability, Hopf and fold events, the
+    run-up and run-down responses and the self-excited zones (DESIGN.md §4, "Vertical rotor").
+
+    Parameters
+    ----------
+    system : a vertical :class:`~rjcalc.model.System` (raises InputError otherwise).
+    speeds : array_like, shape (S,), increasing spin speeds [rad/s].
+    """
+    check_vertical(system)
+    speeds = check_speeds(speeds, minimum=2)
+    sc = Scaled.of(system, float(speeds[-1]))
+    nu = speeds / sc.omega_ref
+    branches: list[OrbitBranch] = []
+    events: list[OrbitEvent] = []
+    for kind, curves in (
+        ("synchronous", synchronous_curves(sc, nu)),
+        ("whirl", [_curve(c, c.u[:, 0]) for c in whirl_curves(sc, nu, **CONTINUATION)]),
+    ):
+        for curve in curves:
+            br, lam = _orbit_branch(sc, curve, kind)
+            index = len(branches)
+            branches.append(br)
+            events += [OrbitEvent("fold", float(s), index) for s in br.speeds[br.fold]]
+            if kind == "synchronous":
+                events += _hopf_events(sc, curve, lam, index)
+    events.sort(key=lambda e: e.speed)
+    up_shown, up_exc = _walk(branches, np.arange(len(speeds)), len(speeds))
+    down_shown, down_exc = _walk(branches, np.arange(len(speeds))[::-1], len(speeds))
+    run_up = _response(branches, speeds, up_shown, up_exc)
+    run_down = _response(branches, speeds, down_shown, down_exc)
+    zones = _zones(
+        speeds, branches, events, (run_up, up_shown, up_exc), (run_down, down_shown, down_exc)
+    )
+    onsets = [z.onset for z in zones if z.onset is not None]
+    extinctions = [z.extinction for z in zones if z.extinction is not None]
+    # a whirl branch ending on the centre is a complete branch; contact and failures are not
+    incomplete = [
+        f"{b.kind} branch {k}: {b.message}"
+        for k, b in enumerate(branches)
+        if b.status < 0 or (b.status == 2 and NEAR_CONTACT_REASON in b.message)
+    ]
+    if not any(b.kind == "synchronous" for b in branches):
+        incomplete.append("no synchronous orbit inside the clearance at any speed")
+    return CircularAfc(
+        branches,
+        events,
+        run_up,
+        run_down,
+        zones,
+        min(onsets, default=None),
+        min(extinctions, default=None),
+        1 if incomplete else 0,
+        "; ".join(incomplete) or "all branches traced over the range",
+    )

@@ -1,0 +1,19 @@
+"""Film forces of the plain journal bearing and their one linearisation."""
+
+from .forces import (
+    ECCENTRICITY_LIMIT,
+    NEAR_CONTACT_ECCENTRICITY,
+    film_force,
+    film_force_polar,
+    force_scale,
+)
+from .linearisation import film_coefficients
+
+__all__ = [
+    "ECCENTRICITY_LIMIT",
+    "NEAR_CONTACT_ECCENTRICITY",
+    "film_coefficients",
+    "film_force",
+    "film_force_polar",
+    "force_scale",
+]
