@@ -16,14 +16,13 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel
 
-from rjcalc import oils, presets, transient
-from rjcalc.afc import circular, loaded, paper
-from rjcalc.errors import InputError
-from rjcalc.film.forces import NEAR_CONTACT_ECCENTRICITY
+from rjcalc import characteristic, oils, presets, transient, validity
+from rjcalc.characteristic.loaded import HYSTERESIS_PROBES
 from rjcalc.linear import equilibrium, stability
+from rjcalc.validity import near_contact_warning
 
 from .errors import NotFound
-from .schemas.afc import AfcParts, AfcRequest, AfcResponse
+from .schemas.afc import AfcRequest, AfcResponse
 from .schemas.bearing import BearingRequest, BearingResponse
 from .schemas.catalogue import (
     OilsResponse,
@@ -36,14 +35,9 @@ from .schemas.stability import StabilityRequest, StabilityResponse
 from .schemas.system import OilIn, SystemIn
 from .schemas.transient import TransientRequest, TransientResponse
 
-#: L/D above which the short-bearing (Ocvirk) film is a rough approximation.
-SHORT_BEARING_MAX_L_OVER_D = 0.5
-#: L/D below which the infinitely-long (Sommerfeld/Gümbel) film is a rough approximation.
-LONG_BEARING_MIN_L_OVER_D = 2.0
-
 
 @dataclass(frozen=True)
-class Job:
+class WarmupJob:
     """One warm-up computation: ``engine.result(analysis, request, compute)`` (``compute`` a
     picklable task for the worker pool)."""
 
@@ -54,32 +48,8 @@ class Job:
 
 
 def model_warnings(system: SystemIn) -> list[str]:
-    """Where the chosen film model is used outside the geometry it was derived for."""
-    bearing = system.bearing
-    ratio = bearing.length_m / bearing.journal_diameter_m
-    if bearing.film_model.startswith("short") and ratio > SHORT_BEARING_MAX_L_OVER_D:
-        return [
-            f"film_model: the short-bearing film is derived for L/D -> 0 and is approximate at "
-            f"L/D = {ratio:.3g} (> {SHORT_BEARING_MAX_L_OVER_D}); it overestimates the film force"
-        ]
-    if bearing.film_model.startswith("long") and ratio < LONG_BEARING_MIN_L_OVER_D:
-        return [
-            f"film_model: the long-bearing film is derived for L/D -> infinity and is "
-            f"approximate at L/D = {ratio:.3g} (< {LONG_BEARING_MIN_L_OVER_D}); it "
-            "overestimates the film force"
-        ]
-    return []
-
-
-def near_contact_warning(max_eps: float | None) -> list[str]:
-    """A warning when the eccentricity ratio reaches the near-contact bound."""
-    if max_eps is not None and max_eps >= NEAR_CONTACT_ECCENTRICITY:
-        return [
-            f"near_contact: eccentricity ratio reaches {max_eps:.3g} (>= "
-            f"{NEAR_CONTACT_ECCENTRICITY}): the film is thin, the isoviscous rigid-surface "
-            "model is at its limit"
-        ]
-    return []
+    """Where the chosen film model is used outside its geometry (:mod:`rjcalc.validity`)."""
+    return validity.film_model_warnings(system.to_core())
 
 
 # --- bearing point -------------------------------------------------------------------------------
@@ -126,10 +96,9 @@ TRANSIENT_SWEEPS = 2  # run-up and run-down
 
 
 def resolve_method(request: AfcRequest) -> str:
-    """``auto`` -> exact (vertical, unloaded) or hbm (horizontal, loaded)."""
-    if request.method != "auto":
-        return request.method
-    return "exact" if request.system.orientation == "vertical" else "hbm"
+    """The method that will run (:func:`rjcalc.resolve_method`: ``auto`` -> exact for a
+    vertical rotor, hbm for a horizontal one)."""
+    return characteristic.resolve_method(request.system.to_core(), request.method)
 
 
 def afc_cost(request: AfcRequest) -> float:
@@ -162,178 +131,26 @@ def hbm_whirl_cost(request: AfcRequest) -> float:
     samples = request.hbm.whirl_samples
     if samples == 0:
         return 0.0
-    runs = TRANSIENT_SWEEPS * samples + loaded.HYSTERESIS_PROBES
+    runs = TRANSIENT_SWEEPS * samples + HYSTERESIS_PROBES
     return TRANSIENT_COST_PER_REVOLUTION * request.hbm.whirl_revolutions * runs
 
 
-def unstable_intervals(speeds: np.ndarray, stable: np.ndarray) -> list[tuple[float, float]]:
-    """Runs of consecutive unstable points ``[(first speed, last speed)]`` (rad/s)."""
-    intervals: list[tuple[float, float]] = []
-    start = None
-    for i, ok in enumerate(np.asarray(stable, dtype=bool)):
-        if not ok and start is None:
-            start = i
-        if start is not None and (ok or i == len(stable) - 1):
-            stop = i if not ok else i - 1
-            intervals.append((float(speeds[start]), float(speeds[stop])))
-            start = None
-    return intervals
-
-
-def _paper_parts(request: AfcRequest) -> AfcParts:
-    result = paper.paper_afc(request.system.to_core(), request.speed.rad_s())
-    whirl_range = result.whirl_speed_range
-    return AfcParts(
-        method_used="paper",
-        branches=result.branches,
-        events=result.events,
-        run_up=None,
-        run_down=None,
-        zones=result.zones,
-        onset=result.onset,
-        # on run-down the whirl persists while a whirl orbit exists: down to its lowest speed
-        extinction=None if whirl_range is None else whirl_range[0],
-        status=result.status,
-        message=result.message,
-        notes=list(result.notes),
-    )
-
-
-def _hbm_parts(request: AfcRequest) -> AfcParts:
-    result = loaded.loaded_afc(
-        request.system.to_core(),
-        request.speed.rad_s(),
+def afc_options(request: AfcRequest) -> characteristic.AfcOptions:
+    """The core's method settings from the request's ``hbm`` and ``transient`` options."""
+    return characteristic.AfcOptions(
         harmonics=request.hbm.harmonics,
         whirl_samples=request.hbm.whirl_samples,
-        revolutions=request.hbm.whirl_revolutions,
-        steady_revolutions=max(2, request.hbm.whirl_revolutions // 4),
+        whirl_revolutions=request.hbm.whirl_revolutions,
+        revolutions=request.transient.revolutions,
+        steady_revolutions=request.transient.steady_revolutions,
     )
-    hbm = result.hbm
-    change = "n/a" if hbm.truncation_change is None else f"{hbm.truncation_change:.2g}"
-    notes = [
-        f"harmonic balance with {hbm.harmonics} harmonics and {hbm.samples} AFT samples; "
-        f"doubling both changed the amplitudes by {change} (relative); stability by Hill's method",
-        "where the synchronous orbit is unstable the run-up/run-down show time integration of the "
-        f"full equations at up to {request.hbm.whirl_samples} speeds per sweep "
-        f"({request.hbm.whirl_revolutions} revolutions each); speeds in between are not reported",
-    ]
-    return _parts(result, "hbm", notes)
-
-
-def _parts(result: Any, method: str, notes: list[str]) -> AfcParts:
-    """:class:`AfcParts` of a core AFC result with branches, events, runs, zones and
-    onset/extinction (:mod:`rjcalc.circular`, :mod:`rjcalc.loaded`)."""
-    return AfcParts(
-        method_used=method,
-        branches=result.branches,
-        events=[(e.kind, e.speed) for e in result.events],
-        run_up=result.run_up,
-        run_down=result.run_down,
-        zones=result.zones,
-        onset=result.onset,
-        extinction=result.extinction,
-        status=result.status,
-        message=result.message,
-        notes=notes,
-    )
-
-
-def _exact_parts(request: AfcRequest) -> AfcParts:
-    result = circular.vertical_afc(request.system.to_core(), request.speed.rad_s())
-    notes = [
-        "exact circular orbits of the unloaded isotropic rotor, continued through folds; "
-        "stability from the rotating-frame eigenvalues",
-        "in a self-excited regime the run-up/run-down amplitudes are those of the free "
-        "circular whirl (no unbalance)",
-    ]
-    return _parts(result, "exact", notes)
-
-
-@dataclass(frozen=True)
-class _Run:
-    """A transient sweep in the shape of an AFC run-up/run-down."""
-
-    speeds: np.ndarray
-    rotor_amplitude: np.ndarray
-    support_amplitude: np.ndarray
-    whirl_ratio: np.ndarray
-    regime: np.ndarray
-
-
-def _as_run(sweep: Any) -> _Run:
-    order = np.argsort(sweep.speed)  # ascending speed, as the other methods report runs
-    return _Run(
-        sweep.speed[order], sweep.rotor_amplitude[order], sweep.support_amplitude[order],
-        sweep.whirl_frequency_ratio[order], sweep.regime[order],
-    )  # fmt: skip
-
-
-def _transient_parts(request: AfcRequest) -> AfcParts:
-    system = request.system.to_core()
-    options = {
-        "revolutions": request.transient.revolutions,
-        "steady_revolutions": request.transient.steady_revolutions,
-    }
-    runs = {d: transient.stepped_run(system, request.speed.rad_s(), direction=d, **options)
-            for d in ("up", "down")}  # fmt: skip
-    up, down = _as_run(runs["up"]), _as_run(runs["down"])
-    zones = [
-        z
-        for run in (up, down)
-        for z in unstable_intervals(run.speeds, run.regime != "self_excited")
-    ]
-    up_excited = up.speeds[up.regime == "self_excited"]
-    down_excited = down.speeds[down.regime == "self_excited"]
-    return AfcParts(
-        method_used="transient",
-        branches=[],
-        events=[],
-        run_up=up,
-        run_down=down,
-        zones=_merge(zones),
-        # first self-excited speed on the way up, last one on the way down
-        onset=float(up_excited.min()) if up_excited.size else None,
-        extinction=float(down_excited.min()) if down_excited.size else None,
-        status=-1 if any(np.any(r.status < 0) for r in runs.values()) else 0,
-        message=f"quasi-static run-up and run-down over {request.speed.points} speeds",
-        notes=[
-            "time integration of the full nonlinear equations at each speed, started from the "
-            "previous speed's end state; onset/extinction are grid speeds, not refined",
-            "no solution branches: a transient run shows the attracting motion only",
-        ],
-    )
-
-
-def _merge(intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Union of overlapping speed intervals, sorted."""
-    merged: list[tuple[float, float]] = []
-    for start, end in sorted(intervals):
-        if merged and start <= merged[-1][1]:
-            merged[-1] = (merged[-1][0], max(end, merged[-1][1]))
-        else:
-            merged.append((start, end))
-    return merged
-
-
-AFC_METHODS = {
-    "exact": _exact_parts,
-    "transient": _transient_parts,
-    "paper": _paper_parts,
-    "hbm": _hbm_parts,
-}
 
 
 def run_afc(request: AfcRequest) -> AfcResponse:
-    """The AFC by the requested (or automatically chosen) method."""
-    method = resolve_method(request)
-    if method not in AFC_METHODS:
-        raise InputError("method", f"method {method!r} is not available in this build")
-    parts = AFC_METHODS[method](request)
-    largest_eps = [float(np.nanmax(b.eccentricity_ratio)) for b in parts.branches if len(b.speeds)]
-    warnings = model_warnings(request.system) + near_contact_warning(
-        max(largest_eps) if largest_eps else None
-    )
-    return AfcResponse.from_parts(parts, warnings)
+    """The AFC by the requested (or automatically chosen) method (:func:`rjcalc.afc`)."""
+    system = request.system.to_core()
+    result = characteristic.afc(system, request.speed.rad_s(), request.method, afc_options(request))
+    return AfcResponse.from_core(result)
 
 
 # --- transient -----------------------------------------------------------------------------------
@@ -433,18 +250,18 @@ def preset_detail(name: str) -> PresetResponse:
     )
 
 
-def preset_jobs() -> list[Job]:
+def preset_jobs() -> list[WarmupJob]:
     """The presets' stability and AFC (method auto) over their default speed ranges, built
     exactly as a client would send them, so that those requests hit the cache."""
-    stability_jobs: list[Job] = []
-    afc_jobs: list[Job] = []
+    stability_jobs: list[WarmupJob] = []
+    afc_jobs: list[WarmupJob] = []
     for name in presets.preset_names():
         detail = preset_detail(name)
         stab = StabilityRequest(system=detail.system, speed=detail.speed)
         afc = AfcRequest(system=detail.system, speed=detail.speed)
         stability_jobs.append(
-            Job(f"{name}/stability", "stability", stab, partial(run_stability, stab))
+            WarmupJob(f"{name}/stability", "stability", stab, partial(run_stability, stab))
         )
-        afc_jobs.append(Job(f"{name}/afc", "afc", afc, partial(run_afc, afc)))
+        afc_jobs.append(WarmupJob(f"{name}/afc", "afc", afc, partial(run_afc, afc)))
     jobs = stability_jobs + afc_jobs  # the cheap ones first
     return jobs

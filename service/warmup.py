@@ -47,7 +47,7 @@ class Warmup:
         logger.info("presets warm (%d jobs, %d failed)", len(jobs), len(self.engine.warm_failures))
         self.engine.ready.set()
 
-    def _warm(self, job: analyses.Job) -> None:
+    def _warm(self, job: analyses.WarmupJob) -> None:
         if self._stopping.is_set():
             return
         self.current = job.name

@@ -1,20 +1,18 @@
 """``POST /v1/afc`` and ``POST /v1/zones``: amplitude–frequency characteristic, self-excited zones.
 
-The core's AFC results differ by method (exact circular orbits, harmonic balance, the paper's
-estimator, transient sweeps); :class:`AfcParts` is the common view the response is built from:
-branches with the attributes of DESIGN §5 (SI, rad/s), events ``(kind, speed)``, the run-up and
-run-down a user would see, zones ``(start, end)`` and onset/extinction.
+The response maps the core's one AFC result (:class:`rjcalc.AfcResult`, SI and rad/s) onto
+rpm and the unit-suffixed fields of the API; every number is computed by the core.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
+from rjcalc.characteristic import AfcResult, Zone
 from rjcalc.model import rad_s_to_rpm
 
 from .common import Integer, OutModel, Sanitiser, SpeedRange, StrictModel, integral, relation_error
@@ -99,23 +97,6 @@ def rpm_or_none(value: float | None) -> float | None:
     return None if value is None else float(rad_s_to_rpm(value))
 
 
-@dataclass
-class AfcParts:
-    """Common view of a core AFC result (SI, rad/s): see the module docstring."""
-
-    method_used: str
-    branches: Sequence[Any]
-    events: Sequence[tuple[str, float]]
-    run_up: Any | None
-    run_down: Any | None
-    zones: Sequence[Any]  # (start, end) [rad/s] or records with start/end/whirl ratios/amplitude
-    onset: float | None
-    extinction: float | None
-    status: int
-    message: str
-    notes: list[str] = field(default_factory=list)
-
-
 class BranchOut(OutModel):
     """One solution branch, columnar arrays of equal length."""
 
@@ -190,45 +171,8 @@ class ZoneOut(OutModel):
     )
 
 
-def _zone(
-    start: float, end: float, branches: Sequence[BranchOut], runs: Sequence[RunOut]
-) -> ZoneOut:
-    """Whirl ratios and the largest amplitude of the self-excited motion in [start, end] rpm:
-    from the whirl branches where there are any, else from the runs' self-excited points."""
-    ratios: list[float] = []
-    amplitudes: list[float] = []
-    for b in branches:
-        if b.kind != "whirl":
-            continue
-        for s, w, a in zip(b.speed_rpm, b.whirl_ratio, b.rotor_amplitude_m, strict=True):
-            if s is not None and start <= s <= end:
-                ratios += [w] if w is not None else []
-                amplitudes += [a] if a is not None else []
-    if not amplitudes:
-        for run in runs:
-            points = zip(
-                run.speed_rpm, run.whirl_ratio, run.rotor_amplitude_m, run.regime, strict=True
-            )
-            for s, w, a, r in points:
-                if s is not None and start <= s <= end and r == "self_excited":
-                    ratios += [w] if w is not None else []
-                    amplitudes += [a] if a is not None else []
-    return ZoneOut(
-        start_rpm=start,
-        end_rpm=end,
-        whirl_ratio_min=min(ratios) if ratios else None,
-        whirl_ratio_max=max(ratios) if ratios else None,
-        max_rotor_amplitude_m=max(amplitudes) if amplitudes else None,
-    )
-
-
-def _zone_out(
-    zone: Any, branches: Sequence[BranchOut], runs: Sequence[RunOut], clean: Sanitiser
-) -> ZoneOut:
-    """A core zone: a full record (exact method) or a bare ``(start, end)`` [rad/s] interval
-    whose whirl ratios and amplitude are read off the branches and runs (:func:`_zone`)."""
-    if isinstance(zone, tuple):
-        return _zone(float(rad_s_to_rpm(zone[0])), float(rad_s_to_rpm(zone[1])), branches, runs)
+def _zone_out(zone: Zone, clean: Sanitiser) -> ZoneOut:
+    """A core zone in rpm."""
     return ZoneOut(
         start_rpm=float(rad_s_to_rpm(zone.start)),
         end_rpm=float(rad_s_to_rpm(zone.end)),
@@ -267,28 +211,28 @@ class AfcResponse(OutModel):
     warnings: list[str]
 
     @classmethod
-    def from_parts(cls, parts: AfcParts, warnings: list[str]) -> AfcResponse:
+    def from_core(cls, result: AfcResult) -> AfcResponse:
+        """The core's AFC result in rpm; non-finite numbers become null with a warning."""
         clean = Sanitiser()
-        branches = [BranchOut.from_core(b, i, clean) for i, b in enumerate(parts.branches)]
         runs = {
             name: None if run is None else RunOut.from_core(run, name, clean)
-            for name, run in (("run_up", parts.run_up), ("run_down", parts.run_down))
+            for name, run in (("run_up", result.run_up), ("run_down", result.run_down))
         }
-        present = [r for r in runs.values() if r is not None]
-        zones = [_zone_out(z, branches, present, clean) for z in parts.zones]
         return cls(
-            method_used=parts.method_used,  # type: ignore[arg-type]
-            branches=branches,
-            events=[EventOut(kind=k, speed_rpm=float(rad_s_to_rpm(s))) for k, s in parts.events],
+            method_used=result.method,  # type: ignore[arg-type]
+            branches=[BranchOut.from_core(b, i, clean) for i, b in enumerate(result.branches)],
+            events=[
+                EventOut(kind=e.kind, speed_rpm=float(rad_s_to_rpm(e.speed))) for e in result.events
+            ],
             run_up=runs["run_up"],
             run_down=runs["run_down"],
-            zones=zones,
-            onset_rpm=clean.scalar("onset_rpm", rpm_or_none(parts.onset)),
-            extinction_rpm=clean.scalar("extinction_rpm", rpm_or_none(parts.extinction)),
-            notes=list(parts.notes),
-            status=parts.status,
-            message=parts.message,
-            warnings=warnings + clean.warnings(),
+            zones=[_zone_out(z, clean) for z in result.zones],
+            onset_rpm=clean.scalar("onset_rpm", rpm_or_none(result.onset)),
+            extinction_rpm=clean.scalar("extinction_rpm", rpm_or_none(result.extinction)),
+            notes=list(result.notes),
+            status=result.status,
+            message=result.message,
+            warnings=list(result.warnings) + clean.warnings(),
         )
 
     def zones_view(self) -> ZonesResponse:

@@ -5,7 +5,20 @@ names are re-exported here; each lives in the module of its concept (see README.
 core from Python").
 """
 
-from .afc import CircularAfc, LoadedAfc, PaperResult, loaded_afc, paper_afc, vertical_afc
+from .characteristic import (
+    AfcBranch,
+    AfcOptions,
+    AfcResult,
+    Event,
+    PaperResult,
+    Run,
+    Zone,
+    afc,
+    loaded_afc,
+    paper_afc,
+    resolve_method,
+    vertical_afc,
+)
 from .continuation import Branch, continue_branch
 from .errors import ContactError, ConvergenceError, InputError, RjcalcError
 from .film import film_coefficients, film_force, film_force_polar
@@ -40,14 +53,19 @@ __all__ = [
     "Bearing",
     "BearingPoint",
     "Branch",
-    "CircularAfc",
+    "AfcBranch",
+    "AfcOptions",
+    "AfcResult",
+    "Event",
+    "Run",
+    "Zone",
+    "afc",
     "ContactError",
     "DesignResult",
     "Evaluation",
     "ConvergenceError",
     "HbmAfc",
     "InputError",
-    "LoadedAfc",
     "PaperResult",
     "Preset",
     "RjcalcError",
@@ -73,6 +91,7 @@ __all__ = [
     "modes",
     "paper_afc",
     "preset_names",
+    "resolve_method",
     "rad_s_to_rpm",
     "rpm_to_rad_s",
     "shaft_stiffness_from_geometry",

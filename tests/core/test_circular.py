@@ -20,7 +20,7 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from rjcalc.afc.circular import vertical_afc
+from rjcalc.characteristic.circular import vertical_afc
 from rjcalc.errors import InputError
 from rjcalc.film.forces import film_force, film_force_polar
 from rjcalc.film.linearisation import film_coefficients

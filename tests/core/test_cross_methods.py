@@ -15,7 +15,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rjcalc.afc.circular import vertical_afc
+from rjcalc.characteristic.circular import vertical_afc
 from rjcalc.linear.equilibrium import static_equilibrium
 from rjcalc.linear.stability import modes, threshold_speed
 from rjcalc.model import Bearing, Rotor, Support, System

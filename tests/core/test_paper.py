@@ -10,7 +10,7 @@ from numpy.testing import assert_allclose
 from scipy.optimize import brentq, minimize_scalar, root
 
 from rjcalc import transient
-from rjcalc.afc import paper, paper_model
+from rjcalc.characteristic import paper, paper_model
 from rjcalc.errors import InputError
 from rjcalc.film.forces import film_force, film_force_polar
 from rjcalc.model import Bearing, Rotor, Support, System, rpm_to_rad_s

@@ -10,7 +10,7 @@ from numpy.testing import assert_allclose
 from scipy.optimize import brentq
 
 from rjcalc import oils, presets
-from rjcalc.afc import paper
+from rjcalc.characteristic import paper
 from rjcalc.errors import InputError
 from rjcalc.model import STANDARD_GRAVITY, System, rad_s_to_rpm
 

@@ -44,7 +44,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rjcalc.afc.circular import vertical_afc
+from rjcalc.characteristic.circular import vertical_afc
 from rjcalc.film.forces import ECCENTRICITY_LIMIT, film_force, force_scale
 from rjcalc.linear.equilibrium import bearing_point
 from rjcalc.model import FILM_MODELS, Bearing, Rotor, System

@@ -8,7 +8,7 @@ import pytest
 from fastapi.testclient import TestClient
 from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM, number, parse_csv, strict_json
 
-from rjcalc.afc import circular, loaded, paper
+from rjcalc.characteristic import circular, loaded, paper
 from rjcalc.hbm import balance
 from rjcalc.model import rpm_to_rad_s
 from service import analyses
@@ -80,7 +80,10 @@ def test_paper_method_matches_core(client: TestClient) -> None:
     for got, want in zip(body["branches"], core.branches, strict=True):
         _assert_branch_equal(got, want)
     assert [e["kind"] for e in body["events"]] == [k for k, _ in core.events]
-    assert body["onset_rpm"] == pytest.approx(core.onset * 60 / (2 * np.pi), rel=1e-14)
+    # onset: where the estimator's run-up enters a self-excited zone (the one zone builder)
+    result = paper.paper_method(SystemIn.model_validate(VERTICAL_SYSTEM).to_core(), _speeds())
+    assert body["onset_rpm"] == pytest.approx(result.onset * 60 / (2 * np.pi), rel=1e-14)
+    assert body["run_up"]["regime"] == list(result.run_up.regime)
     assert any("fast estimator" in note for note in body["notes"])
     # physics sanity: the synchronous whirl ratio is 1 and amplitudes are radii (>= 0)
     synchronous = body["branches"][0]

@@ -132,7 +132,7 @@ def test_readiness_waits_for_the_warm_up(monkeypatch: pytest.MonkeyPatch) -> Non
     release = threading.Event()
     real_jobs = analyses.preset_jobs()[:1]  # one real stability job (cheap)
 
-    def gated() -> list[analyses.Job]:
+    def gated() -> list[analyses.WarmupJob]:
         release.wait(10.0)
         return real_jobs
 
@@ -152,7 +152,7 @@ def test_readiness_waits_for_the_warm_up(monkeypatch: pytest.MonkeyPatch) -> Non
 def test_readiness_stops_waiting_after_the_timeout(monkeypatch: pytest.MonkeyPatch) -> None:
     release = threading.Event()
 
-    def stuck() -> list[analyses.Job]:
+    def stuck() -> list[analyses.WarmupJob]:
         release.wait(10.0)
         return []
 

@@ -37,7 +37,7 @@ from functools import cached_property
 import numpy as np
 import scipy.optimize
 
-from ..afc.result import AfcBranch
+from ..characteristic.result import AfcBranch
 from ..continuation.arclength import continue_branch
 from ..continuation.grid import describe_lam
 from ..errors import ContactError, ConvergenceError, InputError

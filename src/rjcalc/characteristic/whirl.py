@@ -2,7 +2,7 @@
 
 ``z_k = Z_k e^{i Omega t}`` with the whirl frequency ``Omega`` unknown, ``w = omega - 2 Omega``:
 ``det A(Omega) = n P(Omega) phi_f(eps, Omega, omega)`` (scaled variables of
-:mod:`rjcalc.afc.circular_orbits`), two real equations for ``(eps, Omega)`` at each spin speed
+:mod:`.circular_orbits`), two real equations for ``(eps, Omega)`` at each spin speed
 ``omega``, continued in speed from starting points found by the phase condition
 (:func:`whirl_candidates`). Its phase is free (rotation invariance), so its rotating-frame
 linearisation (:mod:`rjcalc.linear.rotating`) has a neutral eigenvalue 0.

@@ -8,7 +8,7 @@ equations (:func:`rjcalc.transient.stepped_run`), run up and run down through a 
 requested speeds so that a whirl persisting below its onset on run-down (hysteresis) is seen
 (DESIGN.md §4 "Horizontal rotor" and "Transient"; issue 3 item 4).
 
-What a user sees (``run_up``/``run_down``, :class:`rjcalc.results.Response`):
+What a user sees (``run_up``/``run_down``, :class:`.result.Run`):
 
 * on a stable part of the synchronous branch, its orbit at the requested speeds (harmonics
   interpolated between continuation points, then corrected by Newton's method: exact HBM);
@@ -28,10 +28,18 @@ import numpy as np
 
 from ..errors import InputError
 from ..hbm.aft import FourierBasis, orbit_measures
-from ..hbm.balance import HarmonicBalance, HbmAfc, HbmBranch, hbm_afc, newton, reference_force
+from ..hbm.balance import (
+    HarmonicBalance,
+    HbmAfc,
+    HbmBranch,
+    HbmEvent,
+    hbm_afc,
+    newton,
+    reference_force,
+)
 from ..model import System
 from ..transient.runs import SteppedRun, stepped_run
-from .result import AfcBranch, Response, Zone
+from .result import AfcBranch, AfcResult, Event, Run, build_zones, onset_and_extinction
 
 #: Largest number of speeds integrated in time per sweep direction in unstable regions.
 WHIRL_SAMPLES = 8
@@ -45,32 +53,15 @@ STEADY_REVOLUTIONS = 20
 
 
 @dataclass(frozen=True)
-class LoadedAfc:
-    """HBM branches and events plus the transient picture beyond the onset.
+class LoadedDetails:
+    """What the loaded-rotor AFC computed besides its :class:`.result.AfcResult`:
+    hbm: the harmonic-balance result (harmonics, samples, truncation change, its events with
+    their whirl frequencies); up / down: the transient runs beyond the onset (None when nothing
+    is unstable or no speed was integrated)."""
 
-    branches: the HBM synchronous branches (:class:`rjcalc.hbm.HbmBranch`) and, if any, one
-    :class:`rjcalc.results.AfcBranch` of kind ``"whirl"`` (the time-integrated self-excited
-    motion on run-up: whirl_ratio its dominant non-synchronous frequency / spin, stable True: an
-    attracting motion, observed); events: the HBM events (fold, neimark_sacker, period_doubling);
-    run_up / run_down: :class:`rjcalc.results.Response`; zones: self-excited intervals;
-    onset: first Neimark–Sacker (or period-doubling) speed on the run-up path [rad/s];
-    extinction: lowest speed still self-excited on run-down [rad/s] (to the probe spacing);
-    hbm: the harmonic-balance result (harmonics, samples, truncation change); up / down: the
-    transient sweeps (None when nothing is unstable); status / message.
-    """
-
-    branches: list
-    events: list
-    run_up: Response
-    run_down: Response
-    zones: list[Zone]
-    onset: float | None
-    extinction: float | None
     hbm: HbmAfc
     up: SteppedRun | None
     down: SteppedRun | None
-    status: int
-    message: str
 
 
 def _segments(speeds: np.ndarray) -> list[slice]:
@@ -174,7 +165,7 @@ def _sample(speeds: np.ndarray, count: int) -> np.ndarray:
     return speeds[np.unique(np.linspace(0, speeds.size - 1, count).round().astype(int))]
 
 
-def _response(speeds, sync, run: SteppedRun | None) -> Response:
+def _response(speeds, sync, run: SteppedRun | None) -> Run:
     """Stable synchronous points plus the transient points of ``run``, in ascending speed."""
     keep = sync["stable"] & np.isfinite(sync["rotor_amplitude"])
     columns = {
@@ -200,7 +191,7 @@ def _response(speeds, sync, run: SteppedRun | None) -> Response:
         dup = np.isin(columns["speeds"], run.speed)
         columns = {k: np.concatenate([v[~dup], transient[k]]) for k, v in columns.items()}
     order = np.argsort(columns["speeds"], kind="stable")
-    return Response(**{k: v[order] for k, v in columns.items()})
+    return Run(**{k: v[order] for k, v in columns.items()})
 
 
 def _whirl_branch(run: SteppedRun | None) -> AfcBranch | None:
@@ -222,43 +213,6 @@ def _whirl_branch(run: SteppedRun | None) -> AfcBranch | None:
     )
 
 
-def _stretches(regime: np.ndarray) -> list[tuple[int, int]]:
-    """Index ranges ``[a, b]`` of consecutive ``"self_excited"`` entries."""
-    hot = np.concatenate([[False], regime == "self_excited", [False]]).astype(int)
-    edges = np.flatnonzero(np.diff(hot))
-    return [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2], strict=True)]
-
-
-def _zones(up: Response, down: Response, onset, extinction) -> list[Zone]:
-    """One zone per self-excited stretch of the run-up; the first one reaches down to the
-    onset and, after a sub-critical onset, to the run-down extinction (hysteresis)."""
-    zones: list[Zone] = []
-    for k, (a, b) in enumerate(_stretches(up.regime)):
-        start, end = float(up.speeds[a]), float(up.speeds[b])
-        first = k == 0
-        if first and onset is not None:
-            start = min(start, onset)
-        if first and extinction is not None:
-            start = min(start, extinction)
-        inside_down = (
-            (down.regime == "self_excited") & (down.speeds >= start) & (down.speeds <= end)
-        )
-        ratios = np.concatenate([up.whirl_ratio[a : b + 1], down.whirl_ratio[inside_down]])
-        amps = np.concatenate([up.rotor_amplitude[a : b + 1], down.rotor_amplitude[inside_down]])
-        zones.append(
-            Zone(
-                start=start,
-                end=end,
-                whirl_ratio_min=float(ratios.min()),
-                whirl_ratio_max=float(ratios.max()),
-                max_rotor_amplitude=float(amps.max()),
-                onset=onset if first else start,
-                extinction=extinction if first else None,
-            )
-        )
-    return zones
-
-
 def loaded_afc(
     system: System,
     speeds,
@@ -268,7 +222,7 @@ def loaded_afc(
     whirl_samples: int = WHIRL_SAMPLES,
     revolutions: int = REVOLUTIONS,
     steady_revolutions: int = STEADY_REVOLUTIONS,
-) -> LoadedAfc:
+) -> AfcResult:
     """AFC of a loaded rotor over ``speeds`` (S,) [rad/s]: HBM, plus time integration where the
     synchronous orbit is unstable (module docstring). ``harmonics``/``samples`` go to
     :func:`rjcalc.hbm.hbm_afc`; ``revolutions``/``steady_revolutions`` to the transient runs;
@@ -304,27 +258,43 @@ def loaded_afc(
     run_up = _response(speeds, sync_up, up)
     run_down = _response(speeds, sync_down, down)
     whirl = _whirl_branch(up)
-    branches = [*hbm.branches, *([whirl] if whirl is not None else [])]
-    zones = _zones(run_up, run_down, onset, extinction)
+    branches = (*hbm.branches, *([whirl] if whirl is not None else []))
+    events = tuple(Event(e.kind, e.speed, 0, _ratio(e)) for e in hbm.events)
+    zones = build_zones(run_up, run_down, events)
+    zone_onset, zone_extinction = onset_and_extinction(zones)
     message = (
         hbm.message
-        if up is None
+        if up is None or down is None
         else (
             f"{hbm.message}; beyond the onset: time integration at {up.speed.size} speeds "
             f"(run-up) and {down.speed.size} (run-down), {revolutions} revolutions each"
         )
     )
-    return LoadedAfc(
-        branches,
-        hbm.events,
-        run_up,
-        run_down,
-        zones,
-        onset,
-        extinction,
-        hbm,
-        up,
-        down,
-        hbm.status,
-        message,
+    change = "n/a" if hbm.truncation_change is None else f"{hbm.truncation_change:.2g}"
+    notes = (
+        f"harmonic balance with {hbm.harmonics} harmonics and {hbm.samples} AFT samples; "
+        f"doubling both changed the amplitudes by {change} (relative); stability by Hill's method",
+        "where the synchronous orbit is unstable the run-up/run-down show time integration of the "
+        f"full equations at up to {whirl_samples} speeds per sweep "
+        f"({revolutions} revolutions each); speeds in between are not reported",
     )
+    return AfcResult(
+        method="hbm",
+        branches=branches,
+        events=events,
+        run_up=run_up,
+        run_down=run_down,
+        zones=tuple(zones),
+        # without time integration beyond it the onset is still the stability change
+        onset=zone_onset if zones else onset,
+        extinction=zone_extinction if zones else extinction,
+        notes=notes,
+        status=hbm.status,
+        message=message,
+        details=LoadedDetails(hbm, up, down),
+    )
+
+
+def _ratio(event: HbmEvent) -> float | None:
+    """Whirl ratio of a Neimark–Sacker or period-doubling event (None for a fold)."""
+    return event.whirl_frequency / event.speed if event.whirl_frequency > 0.0 else None

@@ -1,6 +1,6 @@
 """``method = "paper"``: the paper's corrected estimator as an AFC result.
 
-The equations, the equivalent model and the whirl orbits are in :mod:`rjcalc.afc.paper_model`.
+The equations, the equivalent model and the whirl orbits are in :mod:`.paper_model`.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from .paper_model import (
     whirl_orbits,
     whirl_stable,
 )
-from .result import AfcBranch
+from .result import AfcBranch, AfcResult, Event, Run, build_zones, onset_and_extinction
 
 # --- the result ----------------------------------------------------------------------------------
 
@@ -79,34 +79,39 @@ class PaperResult:
 class PaperResponse:
     """What a slow run-up or run-down would show, by the estimator, arrays (k,) in run order.
 
-    speeds [rad/s]; rotor_amplitude, support_amplitude [m] (NaN where the estimator has no
-    bounded orbit); regime: ``"synchronous"``, ``"self_excited"`` or ``"near_contact"``.
-    Self-excited: a stable whirl orbit with the synchronous response superposed (radii add: the
-    largest radius of two circular motions of different frequency). Rules: the rotor stays on
-    the synchronous response while it is stable and takes a stable whirl orbit where it is not;
-    once whirling it stays on a stable whirl orbit (the one nearest in amplitude) while one
-    exists (hysteresis); with neither it is near contact.
+    speeds [rad/s]; rotor_amplitude, journal_amplitude, support_amplitude [m] (NaN where the
+    estimator has no bounded orbit); eccentricity_ratio: largest ``|z_j - z_s|/C``; whirl_ratio:
+    of the motion shown (the whirl orbit's when self-excited); regime: ``"synchronous"``,
+    ``"self_excited"`` or ``"near_contact"``. Self-excited: a stable whirl orbit with the
+    synchronous response superposed (radii add: the largest radius of two circular motions of
+    different frequency). Rules: the rotor stays on the synchronous response while it is stable
+    and takes a stable whirl orbit where it is not; once whirling it stays on a stable whirl
+    orbit (the one nearest in amplitude) while one exists (hysteresis); with neither it is near
+    contact.
     """
 
     speeds: np.ndarray
     rotor_amplitude: np.ndarray
+    journal_amplitude: np.ndarray
     support_amplitude: np.ndarray
+    eccentricity_ratio: np.ndarray
+    whirl_ratio: np.ndarray
     regime: np.ndarray
 
 
+#: Columns of a stable whirl orbit and of a response point, in this order.
+_COLUMNS = ("rotor_amplitude", "journal_amplitude", "support_amplitude", "eccentricity_ratio")
+
+
 def _stable_whirl_at(n: int, pieces: list[tuple[AfcBranch, np.ndarray]]) -> list[list]:
-    """Per requested speed, the ``(rotor, support)`` amplitudes of its stable whirl orbits."""
+    """Per requested speed, the ``(rotor, journal, support, eccentricity, whirl ratio)`` of its
+    stable whirl orbits."""
     found: list[list] = [[] for _ in range(n)]
     for branch, index in pieces:
         ok = branch.stable
-        rows = zip(
-            index[ok].tolist(),
-            branch.rotor_amplitude[ok].tolist(),
-            branch.support_amplitude[ok].tolist(),
-            strict=True,
-        )  # plain floats: this loop runs once per speed
-        for i, rotor, support in rows:
-            found[i].append((rotor, support))
+        columns = [getattr(branch, c)[ok].tolist() for c in (*_COLUMNS, "whirl_ratio")]
+        for i, *orbit in zip(index[ok].tolist(), *columns, strict=True):
+            found[i].append(tuple(orbit))  # plain floats: this loop runs once per speed
     return found
 
 
@@ -114,34 +119,33 @@ def _response(sync: AfcBranch, whirl: list[list], descending: bool) -> PaperResp
     order = np.argsort(sync.speeds)
     order = order[::-1] if descending else order
     state, previous = "synchronous", None
-    rotor, support, regime = [], [], []
+    rows, regime = [], []
     for i in order:
+        synchronous = [float(getattr(sync, c)[i]) for c in _COLUMNS]
         if whirl[i] and (state != "synchronous" or not sync.stable[i]):
             # entering from the synchronous response: the smallest orbit; from contact: the
             # largest; already whirling: the orbit nearest in amplitude
             start = 0.0 if state == "synchronous" else np.inf
             target = start if previous is None else previous
-            r, s = min(whirl[i], key=lambda amp: abs(amp[0] - target))
-            state, previous = "self_excited", r
-            rotor.append(r + sync.rotor_amplitude[i])
-            support.append(s + sync.support_amplitude[i])
+            orbit = min(whirl[i], key=lambda amp: abs(amp[0] - target))
+            state, previous = "self_excited", orbit[0]
+            rows.append([w + v for w, v in zip(orbit[:4], synchronous, strict=True)] + [orbit[4]])
             regime.append(state)
         elif sync.stable[i]:
             state, previous = "synchronous", None
-            rotor.append(sync.rotor_amplitude[i])
-            support.append(sync.support_amplitude[i])
+            rows.append([*synchronous, 1.0])
             near = sync.eccentricity_ratio[i] >= NEAR_CONTACT_ECCENTRICITY
             regime.append("near_contact" if near else "synchronous")
         else:
             state, previous = "near_contact", None
-            rotor.append(np.nan)
-            support.append(np.nan)
+            rows.append([np.nan] * 5)
             regime.append(state)
-    return PaperResponse(sync.speeds[order], np.array(rotor), np.array(support), np.array(regime))
+    cols = np.array(rows, dtype=float).reshape(-1, 5).T
+    return PaperResponse(sync.speeds[order], *cols, regime=np.array(regime))
 
 
 _ASSUMPTIONS = (
-    "fast estimator: the paper's eqs. (9)-(12), corrected (DESIGN §3 items 4-7)",
+    "fast estimator: the paper's eqs. (9)-(12), corrected (docs/physics.md §5, items 4-7)",
     "assumptions: massless journals, support mass m0 = 0, external damping k2 = 0, unloaded "
     "rotor, single-harmonic (circular) motions, whirl and unbalance response superposed",
     "synchronous branch: linear response about the centred journal (valid while the "
@@ -282,4 +286,47 @@ def paper_afc(system: System, speeds, *, film_model: str = PAPER_FILM_MODEL) -> 
         notes=tuple(notes),
         status=0,
         message=prefix + _summary(onset, whirl_range, model),
+    )
+
+
+def paper_method(system: System, speeds) -> AfcResult:
+    """The estimator as an :class:`.result.AfcResult` (``method = "paper"``): its
+    branches and events, the run-up and run-down it predicts (in ascending speed) and the zones
+    of :func:`.result.build_zones`; ``details`` is the :class:`PaperResult`."""
+    result = paper_afc(system, speeds)
+    runs = [_run(result.run_up), _run(result.run_down)]
+    events = tuple(Event(kind, speed) for kind, speed in result.events)
+    zones = build_zones(runs[0], runs[1], events)
+    onset, extinction = onset_and_extinction(zones)
+    return AfcResult(
+        method="paper",
+        branches=result.branches,
+        events=events,
+        run_up=runs[0],
+        run_down=runs[1],
+        zones=tuple(zones),
+        onset=onset,
+        extinction=extinction,
+        notes=result.notes,
+        status=result.status,
+        message=result.message,
+        details=result,
+    )
+
+
+def _run(response: PaperResponse) -> Run:
+    """A run of the estimator in ascending speed; self-excited also where it is near contact
+    because the centred journal is unstable with no stable whirl orbit to take (the whirl grows
+    to the wall), not where a stable synchronous response is merely large."""
+    order = np.argsort(response.speeds, kind="stable")
+    bounded = np.isfinite(response.rotor_amplitude[order])
+    return Run(
+        response.speeds[order],
+        response.rotor_amplitude[order],
+        response.journal_amplitude[order],
+        response.support_amplitude[order],
+        response.eccentricity_ratio[order],
+        response.whirl_ratio[order],
+        response.regime[order].astype(object),
+        self_excited=(response.regime[order] == "self_excited") | ~bounded,
     )

@@ -1,7 +1,7 @@
 """The exact vertical-rotor AFC: branches of circular orbits, their stability and events.
 
-The orbits and their continuation are in :mod:`rjcalc.afc.circular_orbits` (synchronous) and
-:mod:`rjcalc.afc.whirl` (free whirl); this module turns the traced curves into branches with
+The orbits and their continuation are in :mod:`.circular_orbits` (synchronous) and
+:mod:`.whirl` (free whirl); this module turns the traced curves into branches with
 amplitudes and rotating-frame stability (:mod:`rjcalc.linear.rotating`), finds the Hopf and fold
 events, and hands them to the common run-up/run-down and zone builder.
 """
@@ -37,15 +37,23 @@ from .circular_orbits import (
     synchronous_phase,
     synchronous_residual,
 )
-from .result import AfcBranch, Response, Zone
+from .result import AfcBranch, AfcResult, Event, Run, build_zones, onset_and_extinction
 from .whirl import whirl_curves
+
+#: What the exact method assumes and shows (the notes of its result).
+NOTES = (
+    "exact circular orbits of the unloaded isotropic rotor, continued through folds; "
+    "stability from the rotating-frame eigenvalues",
+    "in a self-excited regime the run-up/run-down amplitudes are those of the free "
+    "circular whirl (no unbalance)",
+)
 
 # --- results ------------------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
 class OrbitBranch(AfcBranch):
-    """One branch of circular orbits (:class:`rjcalc.results.AfcBranch`), columnar, in
+    """One branch of circular orbits (:class:`.result.AfcBranch`), columnar, in
     arclength order (speeds turn back at folds).
 
     kind: ``"synchronous"`` (unbalance orbit, whirl at the spin speed) or ``"whirl"`` (free
@@ -61,38 +69,6 @@ class OrbitBranch(AfcBranch):
     fold: np.ndarray
     grid: np.ndarray
     segment: np.ndarray
-    status: int
-    message: str
-
-
-@dataclass(frozen=True)
-class OrbitEvent:
-    """A bifurcation on a branch: kind ``"hopf"`` or ``"fold"``, speed [rad/s], the index of
-    its branch, and for a Hopf point the fixed-frame whirl ratio of the mode that crosses."""
-
-    kind: str
-    speed: float
-    branch: int
-    whirl_ratio: float | None = None
-
-
-@dataclass(frozen=True)
-class CircularAfc:
-    """Vertical-rotor AFC by exact circular orbits (:func:`vertical_afc`).
-
-    onset: speed [rad/s] where the self-excited motion starts on run-up; extinction: where it
-    ends on run-down (below the onset after a sub-critical Hopf: hysteresis); None if none.
-    status 0: all branches traced over the range; 1: some branch stopped early (near contact
-    or failure; see message).
-    """
-
-    branches: list[OrbitBranch]
-    events: list[OrbitEvent]
-    run_up: Response
-    run_down: Response
-    zones: list[Zone]
-    onset: float | None
-    extinction: float | None
     status: int
     message: str
 
@@ -157,7 +133,7 @@ def _crossing_rates(sc: Scaled, u: np.ndarray, nu: np.ndarray, k: np.ndarray):
     return rate, pick, vals, vecs
 
 
-def _hopf_events(sc: Scaled, curve: Curve, lam: np.ndarray, index: int) -> list[OrbitEvent]:
+def _hopf_events(sc: Scaled, curve: Curve, lam: np.ndarray, index: int) -> list[Event]:
     """Hopf points of the synchronous curve: an oscillatory pair crossing ``Re = 0`` between
     neighbours of one segment. Refined by nested sub-grids (all Hopf points at once,
     :data:`HOPF_SUBDIVISIONS` points per round, then linear interpolation of the crossing real
@@ -204,7 +180,7 @@ def _hopf_events(sc: Scaled, curve: Curve, lam: np.ndarray, index: int) -> list[
         if np.isfinite(rate[h]):
             val, vec = vals[h, pick[h]], vecs[h, :n_disp, pick[h]]
             ratio = float(fixed_frame_frequency(vec, val, omega_h) / omega_h)
-        events.append(OrbitEvent("hopf", omega_h, index, ratio))
+        events.append(Event("hopf", omega_h, index, ratio))
     return events
 
 
@@ -277,8 +253,9 @@ def _walk(branches: list[OrbitBranch], order: np.ndarray, n_speeds: int):
     return shown, excited
 
 
-def _response(branches, speeds: np.ndarray, shown, excited) -> Response:
-    """Columnar :class:`Response` of the points shown; NaN amplitudes where none exists."""
+def _response(branches, speeds: np.ndarray, shown, excited) -> Run:
+    """Columnar :class:`Run` of the points shown; NaN amplitudes where none exists; the whirl
+    floor of a point on a whirl branch is the lowest speed of its piece between folds."""
     fields = (
         "rotor_amplitude",
         "journal_amplitude",
@@ -287,75 +264,22 @@ def _response(branches, speeds: np.ndarray, shown, excited) -> Response:
         "whirl_ratio",
     )
     cols = {f: np.full(len(speeds), np.nan) for f in fields}
+    floor = np.full(len(speeds), np.nan)
     for b, br in enumerate(branches):
         at = [(i, pt[1]) for i, pt in enumerate(shown) if pt is not None and pt[0] == b]
         if at:
             i, j = np.array(at).T
             for f in fields:
                 cols[f][i] = getattr(br, f)[j]
+            if br.kind == "whirl":
+                lowest = {g: np.min(br.speeds[br.segment == g]) for g in np.unique(br.segment[j])}
+                floor[i] = [lowest[g] for g in br.segment[j]]
     regime = np.where(excited, "self_excited", "synchronous").astype(object)
     regime[~(cols["eccentricity_ratio"] < NEAR_CONTACT_ECCENTRICITY)] = "near_contact"
-    return Response(speeds, regime=regime, **cols)
+    return Run(speeds, regime=regime, self_excited=excited, whirl_floor=floor, **cols)
 
 
-def _zones(speeds, branches, events, up, down) -> list[Zone]:
-    """Contiguous runs of speeds that are self-excited on run-up or on run-down.
-
-    ``up`` and ``down``: (response, shown, excited) of each sweep."""
-    mask = up[2] | down[2]
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
-    zones = []
-    for a, b in zip(edges[::2], edges[1::2], strict=True):
-        ratios = np.concatenate([r.whirl_ratio[a:b][m[a:b]] for r, _, m in (up, down)])
-        ratios = ratios[np.isfinite(ratios) & (ratios != 1.0)]
-        amps = np.concatenate([r.rotor_amplitude[a:b][m[a:b]] for r, _, m in (up, down)])
-        zones.append(
-            Zone(
-                float(speeds[a]),
-                float(speeds[b - 1]),
-                float(ratios.min()) if ratios.size else None,
-                float(ratios.max()) if ratios.size else None,
-                float(np.nanmax(amps)) if np.isfinite(amps).any() else 0.0,
-                _onset(speeds, up[2], events, a, b),
-                _extinction(speeds, branches, events, down[1], down[2], a, b),
-            )
-        )
-    return zones
-
-
-def _onset(speeds, excited_up, events, a: int, b: int) -> float | None:
-    """First self-excited speed on run-up in ``speeds[a:b]``, refined to a Hopf point in the
-    step before it."""
-    hit = a + np.flatnonzero(excited_up[a:b])
-    if hit.size == 0:
-        return None
-    i = hit[0]
-    if i == 0:
-        return float(speeds[0])
-    hopf = [e.speed for e in events if e.kind == "hopf" and speeds[i - 1] < e.speed <= speeds[i]]
-    return float(min(hopf)) if hopf else float(speeds[i])
-
-
-def _extinction(speeds, branches, events, shown_down, excited_down, a: int, b: int):
-    """Lowest self-excited speed on run-down in ``speeds[a:b]``, refined to the end of the
-    whirl branch shown there or to the Hopf point where the synchronous orbit recovers."""
-    hit = a + np.flatnonzero(excited_down[a:b])
-    if hit.size == 0:
-        return None
-    i = hit[0]
-    if i == 0:
-        return float(speeds[0])
-    pt = shown_down[i]
-    if pt is not None and branches[pt[0]].kind == "whirl":
-        br = branches[pt[0]]
-        ends = [float(np.min(br.speeds[br.segment == br.segment[pt[1]]]))]
-    else:
-        ends = [e.speed for e in events if e.kind == "hopf"]
-    inside = [s for s in ends if speeds[i - 1] <= s <= speeds[i]]
-    return max(inside) if inside else float(speeds[i])
-
-
-def vertical_afc(system: System, speeds: np.ndarray) -> CircularAfc:
+def vertical_afc(system: System, speeds: np.ndarray) -> AfcResult:
     """Amplitude–frequency characteristic of a vertical rotor by exact circular orbits.
 
     Synchronous unbalance orbits and free circular whirl orbits (module docstring), continued
@@ -372,7 +296,7 @@ def vertical_afc(system: System, speeds: np.ndarray) -> CircularAfc:
     sc = Scaled.of(system, float(speeds[-1]))
     nu = speeds / sc.omega_ref
     branches: list[OrbitBranch] = []
-    events: list[OrbitEvent] = []
+    events: list[Event] = []
     for kind, curves in (
         ("synchronous", synchronous_curves(sc, nu)),
         ("whirl", [_curve(c, c.u[:, 0]) for c in whirl_curves(sc, nu, **CONTINUATION)]),
@@ -381,7 +305,7 @@ def vertical_afc(system: System, speeds: np.ndarray) -> CircularAfc:
             br, lam = _orbit_branch(sc, curve, kind)
             index = len(branches)
             branches.append(br)
-            events += [OrbitEvent("fold", float(s), index) for s in br.speeds[br.fold]]
+            events += [Event("fold", float(s), index) for s in br.speeds[br.fold]]
             if kind == "synchronous":
                 events += _hopf_events(sc, curve, lam, index)
     events.sort(key=lambda e: e.speed)
@@ -389,11 +313,8 @@ def vertical_afc(system: System, speeds: np.ndarray) -> CircularAfc:
     down_shown, down_exc = _walk(branches, np.arange(len(speeds))[::-1], len(speeds))
     run_up = _response(branches, speeds, up_shown, up_exc)
     run_down = _response(branches, speeds, down_shown, down_exc)
-    zones = _zones(
-        speeds, branches, events, (run_up, up_shown, up_exc), (run_down, down_shown, down_exc)
-    )
-    onsets = [z.onset for z in zones if z.onset is not None]
-    extinctions = [z.extinction for z in zones if z.extinction is not None]
+    zones = build_zones(run_up, run_down, events)
+    onset, extinction = onset_and_extinction(zones)
     # a whirl branch ending on the centre is a complete branch; contact and failures are not
     incomplete = [
         f"{b.kind} branch {k}: {b.message}"
@@ -402,14 +323,16 @@ def vertical_afc(system: System, speeds: np.ndarray) -> CircularAfc:
     ]
     if not any(b.kind == "synchronous" for b in branches):
         incomplete.append("no synchronous orbit inside the clearance at any speed")
-    return CircularAfc(
-        branches,
-        events,
-        run_up,
-        run_down,
-        zones,
-        min(onsets, default=None),
-        min(extinctions, default=None),
-        1 if incomplete else 0,
-        "; ".join(incomplete) or "all branches traced over the range",
+    return AfcResult(
+        method="exact",
+        branches=tuple(branches),
+        events=tuple(events),
+        run_up=run_up,
+        run_down=run_down,
+        zones=tuple(zones),
+        onset=onset,
+        extinction=extinction,
+        notes=NOTES,
+        status=1 if incomplete else 0,
+        message="; ".join(incomplete) or "all branches traced over the range",
     )

@@ -1,0 +1,26 @@
+"""Amplitude–frequency characteristics: one entry point (:func:`afc`), one result
+(:class:`AfcResult`) for the exact vertical method, harmonic balance of loaded rotors with time
+integration beyond the onset, the paper's corrected estimator and time integration alone."""
+
+from .circular import vertical_afc
+from .loaded import loaded_afc
+from .methods import METHODS, AfcOptions, afc, resolve_method
+from .paper import PaperResult, paper_afc, paper_method
+from .result import AfcBranch, AfcResult, Event, Run, Zone
+
+__all__ = [
+    "METHODS",
+    "AfcBranch",
+    "AfcOptions",
+    "AfcResult",
+    "Event",
+    "PaperResult",
+    "Run",
+    "Zone",
+    "afc",
+    "loaded_afc",
+    "paper_afc",
+    "paper_method",
+    "resolve_method",
+    "vertical_afc",
+]

@@ -1,0 +1,121 @@
+"""One entry point for the amplitude–frequency characteristic: :func:`afc`.
+
+Like :func:`scipy.integrate.solve_ivp` it dispatches through one table, :data:`METHODS`, and
+every method returns the same :class:`.result.AfcResult`:
+
+============  =====================================================================  ==========
+method        what it computes                                                        machines
+============  =====================================================================  ==========
+exact         exact circular orbits, continued through folds (:mod:`.circular`)       vertical
+hbm           harmonic balance + Hill, time integration beyond the onset (:mod:`.loaded`)  any
+paper         the paper's corrected estimator (:mod:`.paper`)                         elastic
+transient     time integration alone, stepped run-up/run-down (:mod:`.stepped`)       any
+============  =====================================================================  ==========
+
+``auto`` picks ``exact`` for a vertical (unloaded, isotropic) rotor and ``hbm`` for a
+horizontal one (docs/methods.md says why and how accurate each is).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+
+import numpy as np
+import numpy.typing as npt
+
+from ..errors import InputError
+from ..model import System
+from ..validity import film_model_warnings, near_contact_warning
+from .circular import vertical_afc
+from .loaded import loaded_afc
+from .paper import paper_method
+from .result import AfcResult
+from .stepped import stepped_afc
+
+AUTO = "auto"
+
+
+@dataclass(frozen=True)
+class AfcOptions:
+    """Settings of the methods (each reads its own).
+
+    harmonics: HBM truncation (None: adaptive 3, 6, 12, 24); whirl_samples: speeds integrated
+    in time per sweep direction where the HBM orbit is unstable (0: none); whirl_revolutions:
+    revolutions of each; revolutions / steady_revolutions: per speed of ``method="transient"``.
+    """
+
+    harmonics: int | None = None
+    whirl_samples: int = 3
+    whirl_revolutions: int = 60
+    revolutions: int = 100
+    steady_revolutions: int = 30
+
+
+def _exact(system: System, speeds: npt.NDArray[np.float64], options: AfcOptions) -> AfcResult:
+    return vertical_afc(system, speeds)
+
+
+def _hbm(system: System, speeds: npt.NDArray[np.float64], options: AfcOptions) -> AfcResult:
+    return loaded_afc(
+        system,
+        speeds,
+        harmonics=options.harmonics,
+        whirl_samples=options.whirl_samples,
+        revolutions=options.whirl_revolutions,
+        steady_revolutions=max(2, options.whirl_revolutions // 4),
+    )
+
+
+def _paper(system: System, speeds: npt.NDArray[np.float64], options: AfcOptions) -> AfcResult:
+    return paper_method(system, speeds)
+
+
+def _transient(system: System, speeds: npt.NDArray[np.float64], options: AfcOptions) -> AfcResult:
+    return stepped_afc(
+        system,
+        speeds,
+        revolutions=options.revolutions,
+        steady_revolutions=options.steady_revolutions,
+    )
+
+
+Method = Callable[[System, npt.NDArray[np.float64], AfcOptions], AfcResult]
+#: The methods by name.
+METHODS: dict[str, Method] = {
+    "exact": _exact,
+    "hbm": _hbm,
+    "paper": _paper,
+    "transient": _transient,
+}
+
+
+def resolve_method(system: System, method: str = AUTO) -> str:
+    """``auto`` -> ``exact`` (vertical: unloaded, isotropic) or ``hbm`` (horizontal: loaded)."""
+    if method == AUTO:
+        return "exact" if system.orientation == "vertical" else "hbm"
+    if method not in METHODS:
+        known = ", ".join([AUTO, *METHODS])
+        raise InputError("method", f"unknown method {method!r}; known: {known}")
+    return method
+
+
+def afc(
+    system: System,
+    speeds: npt.ArrayLike,
+    method: str = AUTO,
+    options: AfcOptions | None = None,
+) -> AfcResult:
+    """The amplitude–frequency characteristic of ``system`` at ``speeds`` [rad/s] (S,), by
+    ``method`` (module docstring), with the validity warnings of :mod:`rjcalc.validity`: the
+    film model's geometry, and near contact at the largest eccentricity of any branch.
+
+    Raises :class:`~rjcalc.errors.InputError` for an unknown method, a method that cannot
+    answer the machine (``exact`` on a horizontal rotor, ``paper`` without an elastic element),
+    or bad speeds.
+    """
+    name = resolve_method(system, method)
+    result = METHODS[name](system, np.asarray(speeds, dtype=float), options or AfcOptions())
+    largest = [float(np.nanmax(b.eccentricity_ratio)) for b in result.branches if len(b.speeds)]
+    warnings = film_model_warnings(system) + near_contact_warning(max(largest, default=None))
+    return replace(result, warnings=(*result.warnings, *warnings))

@@ -1,0 +1,47 @@
+"""Where a result leaves the range its model was derived for: the warnings every analysis gives.
+
+* The film model's geometry: the short-bearing (Ocvirk) film is derived for ``L/D -> 0`` and
+  the long-bearing (Sommerfeld, Gümbel) film for ``L/D -> infinity``; both overestimate the film
+  force elsewhere (docs/physics.md, "Range of validity").
+* Thin films: at eccentricity ratios of :data:`~rjcalc.film.forces.NEAR_CONTACT_ECCENTRICITY`
+  and above the isoviscous rigid-surface film is at its limit.
+"""
+
+from __future__ import annotations
+
+from .film.forces import NEAR_CONTACT_ECCENTRICITY
+from .model import System
+
+#: L/D above which the short-bearing (Ocvirk) film is a rough approximation.
+SHORT_BEARING_MAX_L_OVER_D = 0.5
+#: L/D below which the infinitely-long (Sommerfeld/Gümbel) film is a rough approximation.
+LONG_BEARING_MIN_L_OVER_D = 2.0
+
+
+def film_model_warnings(system: System) -> list[str]:
+    """Where the chosen film model is used outside the geometry it was derived for."""
+    bearing = system.bearing
+    ratio = bearing.length / bearing.diameter
+    if bearing.film_model.startswith("short") and ratio > SHORT_BEARING_MAX_L_OVER_D:
+        return [
+            f"film_model: the short-bearing film is derived for L/D -> 0 and is approximate at "
+            f"L/D = {ratio:.3g} (> {SHORT_BEARING_MAX_L_OVER_D}); it overestimates the film force"
+        ]
+    if bearing.film_model.startswith("long") and ratio < LONG_BEARING_MIN_L_OVER_D:
+        return [
+            f"film_model: the long-bearing film is derived for L/D -> infinity and is "
+            f"approximate at L/D = {ratio:.3g} (< {LONG_BEARING_MIN_L_OVER_D}); it "
+            "overestimates the film force"
+        ]
+    return []
+
+
+def near_contact_warning(max_eps: float | None) -> list[str]:
+    """A warning when the eccentricity ratio reaches the near-contact bound."""
+    if max_eps is not None and max_eps >= NEAR_CONTACT_ECCENTRICITY:
+        return [
+            f"near_contact: eccentricity ratio reaches {max_eps:.3g} (>= "
+            f"{NEAR_CONTACT_ECCENTRICITY}): the film is thin, the isoviscous rigid-surface "
+            "model is at its limit"
+        ]
+    return []
