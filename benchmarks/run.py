@@ -61,7 +61,7 @@ from load import (
     with_unbalance,
 )
 
-from rjcalc.afc.circular import vertical_afc
+from rjcalc.characteristic.circular import vertical_afc
 from rjcalc.hbm.balance import hbm_afc
 from rjcalc.linear.stability import stability_map, threshold_speed
 from rjcalc.model import rpm_to_rad_s
