@@ -3,7 +3,7 @@
 Run: ``make load`` (or ``.venv/bin/python benchmarks/load.py [--duration S] [--output FILE]``).
 Needs Debian's ``wrk`` (``apt-get install -y wrk``); without it the script says so and exits 2.
 
-The script starts its own server (``uvicorn service.main:app``) on 127.0.0.1 and a free port,
+The script starts its own server (``uvicorn rjcalc_service.main:app``) on 127.0.0.1 and a free port,
 never any other address, and stops it (and its worker processes) at the end. Then:
 
 1. it waits for ``/readyz`` and takes the AFC body of a preset (``GET /v1/presets/{name}``:
@@ -112,7 +112,7 @@ class Memory:
 
 @dataclass
 class Server:
-    """A ``uvicorn service.main:app`` subprocess on 127.0.0.1 (its own session: its group)."""
+    """A ``uvicorn rjcalc_service.main:app`` subprocess on 127.0.0.1 (its own session and group)."""
 
     process: subprocess.Popen
     port: int
@@ -157,7 +157,7 @@ def spawn_server(settings: dict[str, str], log_path: Path) -> Server:
     """Start the server (do not wait for it): ``settings`` are extra environment variables."""
     port = free_port()
     env = {**os.environ, **SERVER_ENV, **settings}
-    command = [sys.executable, "-m", "uvicorn", "service.main:app", "--host", LOOPBACK]
+    command = [sys.executable, "-m", "uvicorn", "rjcalc_service.main:app", "--host", LOOPBACK]
     command += ["--port", str(port), "--log-level", "warning"]
     with open(log_path, "ab") as log:
         process = subprocess.Popen(

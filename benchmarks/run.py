@@ -17,7 +17,8 @@ least disturbed one):
 * threshold speed (root of the growth rate) against a modal analysis at every speed of a fine
   grid (2000 speeds), what a linear-only tool does.
 
-Service (real HTTP to ``uvicorn service.main:app`` subprocesses on 127.0.0.1, see ``load.py``):
+Service (real HTTP to ``uvicorn rjcalc_service.main:app`` subprocesses on 127.0.0.1, see
+``load.py``):
 
 * a cached AFC request (the same body again) against an uncached one (a new unbalance each
   time), median and p90 of a bounded number of sequential requests on one connection, on a

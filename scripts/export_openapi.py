@@ -21,8 +21,8 @@ INDENT = 2
 
 def render_openapi() -> str:
     """The OpenAPI document as the exact text of ``openapi/openapi.json`` (trailing newline)."""
-    from service.config import Settings
-    from service.main import create_app
+    from rjcalc_service.config import Settings
+    from rjcalc_service.main import create_app
 
     # An env prefix nobody sets: the defaults, whatever RJCALC_* variables the caller has.
     defaults = Settings(_env_prefix="RJCALC_EXPORT_IGNORES_THE_ENVIRONMENT_")

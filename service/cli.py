@@ -11,9 +11,9 @@ Commands::
 
 An analysis command reads the same JSON body as the API (``-`` reads standard input), validates
 it with the service's request schema, maps it onto the core with the schema's ``to_core`` and
-runs the very function the route runs (:mod:`service.analyses`), so the CLI and the API give the
-same numbers. The service's deployment limits (points, work budget) are not applied: they protect
-a shared server, not a local run; the schemas' physical bounds are.
+runs the very function the route runs (:mod:`rjcalc_service.analyses`), so the CLI and the API
+give the same numbers. The service's deployment limits (points, work budget) are not applied:
+they protect a shared server, not a local run; the schemas' physical bounds are.
 
 Output goes to standard output or ``-o FILE``; a progress bar goes to standard error (shown on a
 terminal, or always with ``--progress``). Exit codes: 0 done; 2 invalid input (the body of the
@@ -40,7 +40,7 @@ from rjcalc.errors import ContactError, ConvergenceError, InputError, RjcalcErro
 EXIT_OK = 0
 EXIT_INVALID_INPUT = 2
 EXIT_NOT_COMPUTED = 3
-#: Analysis commands and the function of :mod:`service.analyses` each one runs.
+#: Analysis commands and the function of :mod:`rjcalc_service.analyses` each one runs.
 ANALYSES = ("afc", "stability", "bearing", "transient")
 FORMATS = ("json", "csv")
 DEFAULT_HOST = "127.0.0.1"
@@ -104,7 +104,8 @@ def _add_output_options(command: argparse.ArgumentParser, formats: Sequence[str]
 
 @dataclass(frozen=True)
 class Analysis:
-    """``service.analyses.run_<name>`` with its request and response models (its annotations)."""
+    """``rjcalc_service.analyses.run_<name>`` with its request and response models (from its
+    annotations)."""
 
     name: str
     run: Callable[[BaseModel], BaseModel]
@@ -113,7 +114,7 @@ class Analysis:
 
     @classmethod
     def named(cls, name: str) -> Analysis:
-        from service import analyses
+        from rjcalc_service import analyses
 
         run = getattr(analyses, f"run_{name}")
         hints = get_type_hints(run)
@@ -198,7 +199,7 @@ def _tick(bar: Any, done: threading.Event) -> None:
 
 def _render(result: BaseModel, fmt: str) -> bytes:
     if fmt == "csv":
-        from service import render
+        from rjcalc_service import render
 
         return render.to_csv(result)
     return (json.dumps(result.model_dump(mode="json"), indent=2, allow_nan=False) + "\n").encode()
@@ -214,7 +215,7 @@ def _analysis(args: argparse.Namespace) -> bytes:
     try:
         result = _compute(analysis, request, args.progress)
     except InputError as exc:
-        from service.errors import api_location
+        from rjcalc_service.errors import api_location
 
         loc = api_location(exc.field)
         msg = f"`{'.'.join(loc[1:])}`: {exc.message}"
@@ -227,8 +228,8 @@ def _analysis(args: argparse.Namespace) -> bytes:
 
 def _presets(args: argparse.Namespace) -> bytes:
     """The preset list, or one preset (a request-ready ``system`` and ``speed``), as the API."""
-    from service import analyses
-    from service.errors import NotFound
+    from rjcalc_service import analyses
+    from rjcalc_service.errors import NotFound
 
     try:
         value = analyses.preset_list() if args.name is None else analyses.preset_detail(args.name)
@@ -245,7 +246,7 @@ def _presets(args: argparse.Namespace) -> bytes:
 def _serve(args: argparse.Namespace) -> int:
     import uvicorn
 
-    uvicorn.run("service.main:app", host=args.host, port=args.port, workers=args.workers)
+    uvicorn.run("rjcalc_service.main:app", host=args.host, port=args.port, workers=args.workers)
     return EXIT_OK
 
 

@@ -11,7 +11,7 @@ from .engine import Engine
 
 
 def get_engine(request: Request) -> Engine:
-    """The app's :class:`~service.engine.Engine` (limits, cache, metrics, readiness)."""
+    """The app's :class:`~rjcalc_service.engine.Engine` (limits, cache, metrics, readiness)."""
     return request.app.state.engine
 
 

@@ -10,7 +10,7 @@ analysis name, the work the request would take and a function that computes the 
 3. answers 304 when ``If-None-Match`` holds this representation's ETag (the ETag hashes the
    canonical request and the model version, so it is known without computing),
 4. looks the result up in the LRU cache, computing it once (concurrent identical requests wait
-   for the same computation) in a worker process (:mod:`service.workers`) under the
+   for the same computation) in a worker process (:mod:`rjcalc_service.workers`) under the
    heavy-computation semaphore, within ``settings.time_limit_s`` (past it: 504, work stopped),
 5. renders it, with headers ``ETag``, ``X-Cache: hit|miss`` and ``Vary: Accept``.
 

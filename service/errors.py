@@ -10,7 +10,7 @@ Every error body has the same shape, FastAPI's own: ``{"detail": [{"loc", "msg",
   :class:`~rjcalc.RjcalcError` -> 422 with its ``type`` (nothing was computed)
 * a computation past its wall-clock limit -> 504 (``deadline_exceeded``; the work was stopped)
 * all kept jobs still running        -> 503 with ``Retry-After`` (``busy``)
-* anything else is a bug: :class:`service.logging.RequestContextMiddleware` logs it with the
+* anything else is a bug: :class:`rjcalc_service.logging.RequestContextMiddleware` logs it with the
   request id and its traceback and answers :func:`internal_error` (500, no internals). Tests show
   that no route produces it.
 """
@@ -239,4 +239,4 @@ def install(app: FastAPI) -> None:
     app.add_exception_handler(ServiceBusy, _busy)
     app.add_exception_handler(InputError, _answer(422))
     app.add_exception_handler(RjcalcError, _core_failure)
-    # any other exception is caught by service.logging.RequestContextMiddleware -> internal_error
+    # any other exception: rjcalc_service.logging.RequestContextMiddleware -> internal_error

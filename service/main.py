@@ -1,4 +1,4 @@
-"""The ASGI application: ``service.main:app``; :func:`create_app` builds a fresh one.
+"""The ASGI application: ``rjcalc_service.main:app``; :func:`create_app` builds a fresh one.
 
 Only assembly happens here: settings, logging, the request middleware, the error map, the
 routers (``/v1`` for analyses and catalogues, health at the root, offline ``/docs``), the

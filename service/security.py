@@ -39,7 +39,7 @@ EXPOSED_HEADERS = (
     "Preference-Applied",
 )
 CORS_MAX_AGE_S = 600
-#: The common error body (service.schemas.common.ErrorBody; every analysis route documents it).
+#: The common error body (schemas.common.ErrorBody; every analysis route documents it).
 ERROR_BODY_REF = "#/components/schemas/ErrorBody"
 SCHEMES = {
     "ApiKeyHeader": {"type": "apiKey", "in": "header", "name": "X-API-Key"},
@@ -95,7 +95,7 @@ class ApiKeyMiddleware:
 
 
 async def _unauthorized(scope: Scope, send: Send) -> None:
-    """The 401 answer, in the error shape of :mod:`service.errors`."""
+    """The 401 answer, in the error shape of :mod:`rjcalc_service.errors`."""
     body = {
         "detail": [
             {

@@ -1,6 +1,6 @@
 """Background warm-up: the presets' AFC and stability go into the cache at start-up.
 
-:func:`start` runs every job of :func:`service.analyses.preset_jobs` once through the engine
+:func:`start` runs every job of :func:`rjcalc_service.analyses.preset_jobs` once through the engine
 (so later requests for a preset are cache hits), from one daemon thread that keeps all worker
 processes but one busy (one job per worker at a time, the cheap ones first: the free worker
 serves requests meanwhile, which would otherwise queue behind long preset AFCs), then sets

@@ -4,8 +4,8 @@ A computation runs in a process of a :class:`pebble.ProcessPool`, never in the s
 threads: it cannot hold the server's GIL against the health checks, and past its time limit
 pebble ends the process (the work stops; a new worker takes its place) and the caller gets
 :class:`DeadlineExceeded`. Workers come from a ``forkserver`` that has imported
-:mod:`service.analyses` (numpy, scipy, the core) once, so a new worker is ready in milliseconds
-and the threaded server is never forked.
+:mod:`rjcalc_service.analyses` (numpy, scipy, the core) once, so a new worker is ready in
+milliseconds and the threaded server is never forked.
 
 A task is a picklable callable without arguments, e.g. ``functools.partial(analyses.run_afc,
 body)`` (a module-level function and a validated request model). Its result or its exception
@@ -48,7 +48,7 @@ T = TypeVar("T")
 
 #: Modules the forkserver imports once, so that every forked worker starts with them loaded
 #: (this module too: it unpickles every task, and imports the error types, i.e. FastAPI).
-PRELOAD = ["service.analyses", "service.workers"]
+PRELOAD = ["rjcalc_service.analyses", "rjcalc_service.workers"]
 #: Scheduling priority of the workers below the server's (``nice`` increment): on a busy machine
 #: the event loop and the request threads get the CPU first, so health checks stay fast.
 WORKER_NICENESS = 10

@@ -76,7 +76,7 @@ def live_server_factory() -> Iterator[Callable[[FastAPI], LiveServer]]:
 
 @pytest.fixture(scope="session")
 def live_server(live_server_factory: Callable[[FastAPI], LiveServer]) -> LiveServer:
-    """The real rjcalc app (``service.main.create_app()``) on a live server."""
-    from service.main import create_app
+    """The real rjcalc app (``rjcalc_service.main.create_app()``) on a live server."""
+    from rjcalc_service.main import create_app
 
     return live_server_factory(create_app())

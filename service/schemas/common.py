@@ -74,7 +74,7 @@ class ErrorItem(OutModel):
 
 
 class ErrorBody(OutModel):
-    """The body of every error answer (:mod:`service.errors`)."""
+    """The body of every error answer (:mod:`rjcalc_service.errors`)."""
 
     detail: list[ErrorItem]
     request_id: str | None = Field(description="Quote it when reporting a problem")

@@ -3,7 +3,7 @@
 ``{orientation, rotor{...}, bearing{...}, oil{...}, support{...}}``; support and journal values
 are per bearing. Every bound is checked here with a message that names the field and the range;
 the core re-checks its own invariants and any :class:`rjcalc.InputError` it raises becomes a 422
-naming the same field (:mod:`service.errors`).
+naming the same field (:mod:`rjcalc_service.errors`).
 """
 
 from __future__ import annotations

@@ -22,8 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from cases import cases, sweep_case  # noqa: E402
 
-from service.config import Settings  # noqa: E402
-from service.main import create_app  # noqa: E402
+from rjcalc_service.config import Settings  # noqa: E402
+from rjcalc_service.main import create_app  # noqa: E402
 
 DATA = Path(__file__).resolve().parent / "data"
 #: Relative tolerance of a pinned number: far above the solvers' own convergence noise

@@ -10,9 +10,9 @@ from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM, number, parse_csv, 
 
 from rjcalc import circular, hbm, loaded, paper
 from rjcalc.model import rpm_to_rad_s
-from service import analyses
-from service.schemas.afc import AfcRequest
-from service.schemas.system import SystemIn
+from rjcalc_service import analyses
+from rjcalc_service.schemas.afc import AfcRequest
+from rjcalc_service.schemas.system import SystemIn
 
 SPEED = {"start_rpm": 500.0, "stop_rpm": 20000.0, "points": 60}
 BRANCH_FIELDS = {
@@ -247,7 +247,7 @@ def test_every_presets_default_afc_fits_the_default_budget() -> None:
     # the README's flow (GET a preset, POST its system and speed to /v1/afc) must not be
     # refused for any preset with the default settings
     from rjcalc.presets import preset_names
-    from service.config import Settings
+    from rjcalc_service.config import Settings
 
     budget = Settings().work_budget
     for name in preset_names():

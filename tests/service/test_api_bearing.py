@@ -12,8 +12,8 @@ from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM, system
 
 from rjcalc import equilibrium
 from rjcalc.model import STANDARD_GRAVITY, Bearing, rpm_to_rad_s
-from service.config import Settings
-from service.main import create_app
+from rjcalc_service.config import Settings
+from rjcalc_service.main import create_app
 
 CONTRACT_FIELDS = {
     "eccentricity_ratio",

@@ -8,7 +8,7 @@ from fastapi.testclient import TestClient
 from service_cases import strict_json
 
 from rjcalc import oils, presets
-from service.schemas.system import SystemIn
+from rjcalc_service.schemas.system import SystemIn
 
 
 def test_oils_match_the_core(client: TestClient) -> None:

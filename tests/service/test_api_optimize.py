@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from service.config import Settings
-from service.main import create_app
+from rjcalc_service.config import Settings
+from rjcalc_service.main import create_app
 
 WAIT = {"Prefer": "wait=60"}
 CLEARANCE = "system.bearing.radial_clearance_m"

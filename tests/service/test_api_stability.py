@@ -12,10 +12,10 @@ from service_cases import HORIZONTAL_RIGID, number, parse_csv, strict_json, syst
 
 from rjcalc import stability as core_stability
 from rjcalc.model import rad_s_to_rpm, rpm_to_rad_s
-from service import analyses
-from service.config import Settings
-from service.main import create_app
-from service.schemas.system import SystemIn
+from rjcalc_service import analyses
+from rjcalc_service.config import Settings
+from rjcalc_service.main import create_app
+from rjcalc_service.schemas.system import SystemIn
 
 SPEED = {"start_rpm": 1000.0, "stop_rpm": 20000.0, "points": 120}
 HORIZONTAL = {"system": HORIZONTAL_RIGID, "speed": SPEED}

@@ -17,8 +17,8 @@ from service_cases import VERTICAL_SYSTEM, system
 
 from rjcalc import presets, stability
 from rjcalc.model import rad_s_to_rpm
-from service.config import Settings
-from service.main import create_app
+from rjcalc_service.config import Settings
+from rjcalc_service.main import create_app
 
 PRESET = "jeffcott-flexible-damped-supports"
 #: 60 speeds over the preset's range: threshold refined to a root, ~3 ms per map.
@@ -275,7 +275,7 @@ def test_eccentricity_is_unknown_where_the_method_does_not_give_the_whirls() -> 
     # eps 0.76) must not report the synchronous maximum as the largest eccentricity
     from types import SimpleNamespace
 
-    from service.sweep import _largest_eccentricity
+    from rjcalc_service.sweep import _largest_eccentricity
 
     def branch(kind: str, eps: list[float], stable: list[bool]) -> SimpleNamespace:
         return SimpleNamespace(kind=kind, eccentricity_ratio=eps, stable=stable)

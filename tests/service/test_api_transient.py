@@ -11,7 +11,7 @@ from service_cases import VERTICAL_SYSTEM, number, parse_csv, strict_json
 
 from rjcalc import transient
 from rjcalc.model import rpm_to_rad_s
-from service.schemas.system import SystemIn
+from rjcalc_service.schemas.system import SystemIn
 
 SHORT = {"revolutions": 16, "steady_revolutions": 6}
 CONTRACT = {
@@ -116,7 +116,7 @@ def test_an_unsettled_run_is_flagged() -> None:
     # the orbit still changes over the window (a slow drift the spectrum puts in its mean)
     from types import SimpleNamespace
 
-    from service.analyses import unsettled_warning
+    from rjcalc_service.analyses import unsettled_warning
 
     def run(regime: str, share: float, change: float) -> SimpleNamespace:
         return SimpleNamespace(regime=regime, nonsynchronous_fraction=share, steady_change=change)

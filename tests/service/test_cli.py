@@ -24,8 +24,8 @@ import pytest
 from fastapi.testclient import TestClient
 from service_cases import VERTICAL_SYSTEM
 
-from service.config import Settings
-from service.main import create_app
+from rjcalc_service.config import Settings
+from rjcalc_service.main import create_app
 
 RJCALC = Path(sys.executable).with_name("rjcalc")  # the console script declared in pyproject
 CLI_TIMEOUT_S = 120

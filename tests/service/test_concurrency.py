@@ -13,8 +13,8 @@ from typing import Any
 import httpx
 from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM
 
-from service.config import Settings
-from service.main import create_app
+from rjcalc_service.config import Settings
+from rjcalc_service.main import create_app
 
 #: /livez must answer within this while heavy computations run [s] (issue 6 item 3): the work
 #: is in other processes, the event loop only shares the GIL with request threads that wait.

@@ -81,7 +81,7 @@ def test_health_check_uses_python_and_cmd_is_exec_form_uvicorn() -> None:
     health = next(line for line in lines if line.startswith("HEALTHCHECK "))
     assert '"python"' in health and "/livez" in health and "curl" not in health
     cmd = next(line for line in lines if line.startswith("CMD "))
-    assert cmd.startswith('CMD ["uvicorn", "service.main:app"'), cmd
+    assert cmd.startswith('CMD ["uvicorn", "rjcalc_service.main:app"'), cmd
     # Exec form has no shell: the worker count comes from WEB_CONCURRENCY, which uvicorn reads.
     assert "--workers" not in cmd and any("WEB_CONCURRENCY=" in line for line in lines)
 

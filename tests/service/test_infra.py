@@ -12,11 +12,11 @@ import pytest
 from fastapi.testclient import TestClient
 from service_cases import HORIZONTAL_RIGID
 
-from service.cache import ResultCache, canonical_key, etag
-from service.config import Settings
-from service.engine import negotiate
-from service.main import create_app
-from service.schemas.common import SpeedRange
+from rjcalc_service.cache import ResultCache, canonical_key, etag
+from rjcalc_service.config import Settings
+from rjcalc_service.engine import negotiate
+from rjcalc_service.main import create_app
+from rjcalc_service.schemas.common import SpeedRange
 
 
 def test_livez_and_readyz(client: TestClient) -> None:
@@ -61,7 +61,7 @@ def test_one_json_log_line_per_request(
     record = lines[0]
     assert (record.method, record.path, record.status) == ("GET", "/livez", 200)
     assert record.duration_ms >= 0
-    from service.logging import JsonFormatter
+    from rjcalc_service.logging import JsonFormatter
 
     parsed = json.loads(JsonFormatter().format(record))
     assert parsed["request_id"] == "log-1" and parsed["route"] == "/livez"

@@ -13,17 +13,17 @@ from pydantic import BaseModel
 from service_cases import HORIZONTAL_RIGID
 
 from rjcalc.errors import InputError
-from service import analyses
-from service.config import Settings
-from service.engine import Engine
-from service.errors import LimitExceeded, NotFound, ServiceBusy
-from service.jobs import Job, JobContext, JobStopped, prefer_wait
-from service.metrics import Metrics
-from service.schemas.bearing import BearingRequest
-from service.schemas.common import OutModel
-from service.schemas.jobs import JobOut, PointError
-from service.schemas.stability import StabilityRequest
-from service.schemas.transient import TransientRequest
+from rjcalc_service import analyses
+from rjcalc_service.config import Settings
+from rjcalc_service.engine import Engine
+from rjcalc_service.errors import LimitExceeded, NotFound, ServiceBusy
+from rjcalc_service.jobs import Job, JobContext, JobStopped, prefer_wait
+from rjcalc_service.metrics import Metrics
+from rjcalc_service.schemas.bearing import BearingRequest
+from rjcalc_service.schemas.common import OutModel
+from rjcalc_service.schemas.jobs import JobOut, PointError
+from rjcalc_service.schemas.stability import StabilityRequest
+from rjcalc_service.schemas.transient import TransientRequest
 
 #: Waiting for a job that computes a few cheap stability maps [s] (generous: a loaded CI box).
 JOB_WAIT_S = 30.0

@@ -2,7 +2,7 @@
 
 import pathlib
 
-from service.config import Settings
+from rjcalc_service.config import Settings
 
 README = pathlib.Path(__file__).resolve().parents[2] / "README.md"
 

@@ -17,9 +17,9 @@ from hypothesis import strategies as st
 from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM, strict_json
 
 from rjcalc import presets
-from service import analyses
-from service.config import Settings
-from service.main import create_app
+from rjcalc_service import analyses
+from rjcalc_service.config import Settings
+from rjcalc_service.main import create_app
 
 #: A small budget (cost units ~ 1 ms) keeps random valid requests cheap: anything heavier is
 #: refused with 422 before work starts, which is itself a path under test.

@@ -35,10 +35,10 @@ import schemathesis
 from hypothesis import HealthCheck
 from schemathesis.specs.openapi.checks import positive_data_acceptance
 
-from service.config import Settings
-from service.main import create_app
-from service.schemas.common import MIN_RPM, RELATION_ERROR
-from service.schemas.system import MIN_CLEARANCE_M
+from rjcalc_service.config import Settings
+from rjcalc_service.main import create_app
+from rjcalc_service.schemas.common import MIN_RPM, RELATION_ERROR
+from rjcalc_service.schemas.system import MIN_CLEARANCE_M
 
 #: Examples per operation in the fuzzing phase (the coverage phase adds its boundary cases).
 #: Measured on this 2-core machine (load average ~4 from other work): 300 -> 55 s, 500 -> 83 s

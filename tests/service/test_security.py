@@ -19,9 +19,9 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from service_cases import HORIZONTAL_RIGID
 
-from service import security
-from service.config import Settings
-from service.main import create_app
+from rjcalc_service import security
+from rjcalc_service.config import Settings
+from rjcalc_service.main import create_app
 
 KEYS = ("alpha-key-0123456789", "beta-key-9876543210")
 ORIGIN = "https://design-tool.example"

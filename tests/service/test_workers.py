@@ -17,8 +17,14 @@ from functools import partial
 import pytest
 
 from rjcalc.errors import ContactError, ConvergenceError, InputError
-from service import workers
-from service.errors import DeadlineExceeded, LimitExceeded, NotFound, ServiceBusy, WorkCancelled
+from rjcalc_service import workers
+from rjcalc_service.errors import (
+    DeadlineExceeded,
+    LimitExceeded,
+    NotFound,
+    ServiceBusy,
+    WorkCancelled,
+)
 
 #: Slack for a worker to be ended and a result to come back [s]; pebble's loops poll at 0.1 s.
 PROCESS_SLACK_S = 1.5
@@ -34,7 +40,7 @@ def pool() -> Iterator[workers.WorkerPool]:
 
 def _raise(statement: str) -> partial[object]:
     """A picklable task that executes ``statement`` (a ``raise``) in the worker."""
-    return partial(exec, f"import rjcalc.errors, service.errors\n{statement}")
+    return partial(exec, f"import rjcalc.errors, rjcalc_service.errors\n{statement}")
 
 
 def _alive(pid: int) -> bool:
@@ -67,7 +73,9 @@ def test_core_errors_cross_the_pool_intact(pool: workers.WorkerPool) -> None:
     with pytest.raises(InputError) as caught:
         pool.run(task, timeout=30.0)
     assert (caught.value.field, caught.value.message) == ("bearing.length", "too short")
-    task = _raise("raise service.errors.LimitExceeded(('body',), 'over', kind='budget_exceeded')")
+    task = _raise(
+        "raise rjcalc_service.errors.LimitExceeded(('body',), 'over', kind='budget_exceeded')"
+    )
     with pytest.raises(LimitExceeded) as limit:
         pool.run(task, timeout=30.0)
     assert (limit.value.loc, limit.value.kind) == (("body",), "budget_exceeded")
