@@ -1,45 +1,28 @@
-"""A bounded, thread-safe LRU cache of results that computes each key once.
+"""A bounded, thread-safe LRU cache of results that computes each key once, and its ETags.
 
 Keys are canonical strings (:func:`canonical_key`): the analysis name, the validated request as
-sorted-key JSON, and the model version, so equal requests written differently (key order,
-``1`` vs ``1.0``, defaults omitted) share an entry, and a change of the core invalidates all.
-Concurrent requests for a key being computed wait for that computation (a per-key future)
-instead of starting their own.
+sorted-key JSON, and the model version (:mod:`rjcalc_service.version`), so equal requests written
+differently (key order, ``1`` vs ``1.0``, defaults omitted) share an entry, and a change of the
+core or of the service invalidates all. Concurrent requests for a key being computed wait for
+that computation (a per-key future) instead of starting their own. An entity tag (:func:`etag`)
+names one representation of one entry; :func:`entity_tags` reads a client's ``If-None-Match``.
 """
 
 from __future__ import annotations
 
 import hashlib
-import importlib.metadata
 import json
 import threading
 from collections import OrderedDict
 from collections.abc import Callable
 from concurrent.futures import Future
-from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 from pydantic import BaseModel
 
-import rjcalc
+from .version import MODEL_VERSION
 
 T = TypeVar("T")
-
-
-def _model_version() -> str:
-    """Package version plus a digest of the core's sources: a code change is a new model."""
-    try:
-        version = importlib.metadata.version("rjcalc")
-    except importlib.metadata.PackageNotFoundError:
-        version = "0"
-    digest = hashlib.sha256()
-    for path in sorted(Path(rjcalc.__file__).parent.glob("*.py")):
-        digest.update(path.name.encode())
-        digest.update(path.read_bytes())
-    return f"{version}+{digest.hexdigest()[:12]}"
-
-
-MODEL_VERSION = _model_version()
 
 
 def canonical_key(analysis: str, request: BaseModel) -> str:
@@ -55,6 +38,13 @@ def canonical_key(analysis: str, request: BaseModel) -> str:
 def etag(key: str, media_type: str) -> str:
     """Strong entity tag of one representation of a cached result."""
     return '"' + hashlib.sha256(f"{key}|{media_type}".encode()).hexdigest()[:32] + '"'
+
+
+def entity_tags(header: str | None) -> set[str]:
+    """Tags listed in ``If-None-Match`` (weak compare equal to strong: RFC 9110 §13.1.2)."""
+    if not header:
+        return set()
+    return {tag.strip().removeprefix("W/") for tag in header.split(",")}
 
 
 class ResultCache(Generic[T]):

@@ -114,7 +114,7 @@ class Analysis:
 
     @classmethod
     def named(cls, name: str) -> Analysis:
-        from rjcalc_service import analyses
+        from . import analyses
 
         run = getattr(analyses, f"run_{name}")
         hints = get_type_hints(run)
@@ -199,7 +199,7 @@ def _tick(bar: Any, done: threading.Event) -> None:
 
 def _render(result: BaseModel, fmt: str) -> bytes:
     if fmt == "csv":
-        from rjcalc_service import render
+        from . import render
 
         return render.to_csv(result)
     return (json.dumps(result.model_dump(mode="json"), indent=2, allow_nan=False) + "\n").encode()
@@ -215,7 +215,7 @@ def _analysis(args: argparse.Namespace) -> bytes:
     try:
         result = _compute(analysis, request, args.progress)
     except InputError as exc:
-        from rjcalc_service.errors import api_location
+        from .errors import api_location
 
         loc = api_location(exc.field)
         msg = f"`{'.'.join(loc[1:])}`: {exc.message}"
@@ -228,8 +228,8 @@ def _analysis(args: argparse.Namespace) -> bytes:
 
 def _presets(args: argparse.Namespace) -> bytes:
     """The preset list, or one preset (a request-ready ``system`` and ``speed``), as the API."""
-    from rjcalc_service import analyses
-    from rjcalc_service.errors import NotFound
+    from . import analyses
+    from .errors import NotFound
 
     try:
         value = analyses.preset_list() if args.name is None else analyses.preset_detail(args.name)

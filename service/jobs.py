@@ -1,23 +1,21 @@
-"""Jobs: long computations (sweeps, optimisations) run in the background, with progress.
+"""The job store: long computations (sweeps, optimisations) run in the background, with progress.
 
 A job is one call of ``run(ctx)`` in its own coordinator thread. ``run`` does the light work
 itself and hands the heavy analyses to :meth:`JobContext.evaluate`, which computes them in
-parallel on the worker pool, each through the engine's cache (compute once; a cached point costs
-nothing). Its return value is the job's result; an error it raises fails the job with that
+parallel on the worker pool, each through the scheduler's cache (compute once; a cached point
+costs nothing). Its return value is the job's result; an error it raises fails the job with that
 error's ``{loc, msg, type}``; cancelling (``DELETE``) or running past ``job_time_limit_s`` stops
 the outstanding work (queued tasks dropped, running worker processes ended).
 
 :class:`JobStore` (``engine.jobs``) keeps at most ``settings.max_jobs`` jobs and starts each
-canonical request once. :func:`respond_job` is the HTTP answer shared by every job route:
-``202`` with ``Location`` while the job runs, ``200`` once it has finished, waiting up to
-``Prefer: wait=N`` seconds for it (RFC 7240).
+canonical request once; a :class:`Job` is one job's record (status, progress, result or error,
+its :class:`~rjcalc_service.cancellation.Watch`). The HTTP answers about jobs are
+:mod:`rjcalc_service.job_http`'s.
 """
 
 from __future__ import annotations
 
-import asyncio
 import logging
-import re
 import threading
 import time
 import uuid
@@ -28,43 +26,31 @@ from concurrent.futures import wait as wait_futures
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from functools import partial
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
-from fastapi import APIRouter, Request, Response
-from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 
 from .cache import canonical_key
-from .engine import Watch
-from .errors import (
-    LimitExceeded,
-    NotFound,
-    ServiceBusy,
-    WorkCancelled,
-    error_detail,
-    error_response,
-)
+from .cancellation import Watch
+from .config import Settings
+from .errors import NotFound, ServiceBusy, WorkCancelled, error_detail
+from .limits import Limits
+from .scheduler import Scheduler
 from .schemas.common import OutModel
 from .schemas.jobs import JobError, JobOut, JobProgress, JobStatus, PointError
 
-if TYPE_CHECKING:
-    from .engine import Engine
-
 logger = logging.getLogger("service.jobs")
 
-__all__ = ["Job", "JobContext", "JobStopped", "JobStore", "PointError", "respond_job"]
+__all__ = ["Job", "JobContext", "JobStopped", "JobStore", "PointError"]
 
 #: How often a waiting coordinator looks at its job's cancellation and deadline [s].
 POLL_S = 0.05
-#: Longest ``Prefer: wait`` honoured [s].
-MAX_WAIT_S = 60.0
 #: ``Retry-After`` when every kept job is still running [s].
 BUSY_RETRY_AFTER_S = 10
 FINISHED: frozenset[str] = frozenset({"succeeded", "failed", "cancelled"})
 #: A job an identical request is given instead of a new one: a failed or cancelled one (which
 #: may have failed on a busy machine, past its deadline) is started again.
 REUSABLE: frozenset[str] = frozenset({"queued", "running", "succeeded"})
-_PREFER_WAIT = re.compile(r"(?:^|[,;\s])wait\s*=\s*(\d+(?:\.\d*)?)", re.IGNORECASE)
 
 
 class JobStopped(Exception):
@@ -130,10 +116,10 @@ class Job:
 class JobContext:
     """What ``run`` gets: parallel evaluation on the worker pool, progress, the deadline."""
 
-    def __init__(self, engine: Engine, job: Job) -> None:
-        self._engine = engine
+    def __init__(self, settings: Settings, scheduler: Scheduler, job: Job) -> None:
+        self._scheduler = scheduler
         self._job = job
-        self.deadline = time.monotonic() + engine.settings.job_time_limit_s
+        self.deadline = time.monotonic() + settings.job_time_limit_s
 
     def check(self) -> None:
         """Raise :class:`JobStopped` when the job was cancelled or is past its deadline."""
@@ -157,7 +143,7 @@ class JobContext:
     ) -> list[OutModel | PointError]:
         """``run(request)`` for every request, in parallel on the worker pool (at most one task
         per worker at a time, so that other requests keep their turn), each through the
-        engine's cache. ``run`` must be a module-level function (it is pickled).
+        scheduler's cache. ``run`` must be a module-level function (it is pickled).
 
         A request that fails on its own (core error, service limit, per-analysis time limit)
         comes back as a :class:`PointError`; ``on_point(done, total)`` is called as each one
@@ -166,7 +152,7 @@ class JobContext:
         self.check()
         results: list[OutModel | PointError | None] = [None] * len(requests)
         executor = ThreadPoolExecutor(
-            max_workers=max(1, min(self._engine.workers.size, len(requests))),
+            max_workers=max(1, min(self._scheduler.workers.size, len(requests))),
             thread_name_prefix=f"rjcalc-job-{self._job.id[:8]}",
         )
         pending = {
@@ -193,7 +179,7 @@ class JobContext:
         self, analysis: str, request: BaseModel, run: Callable[[BaseModel], OutModel]
     ) -> OutModel | PointError:
         try:
-            value, _ = self._engine.result(
+            value, _ = self._scheduler.result(
                 analysis, request, partial(run, request), watch=self._job.watch
             )
         except WorkCancelled:
@@ -209,8 +195,10 @@ class JobContext:
 class JobStore:
     """The jobs of one app (``engine.jobs``)."""
 
-    def __init__(self, engine: Engine) -> None:
-        self._engine = engine
+    def __init__(self, settings: Settings, scheduler: Scheduler, limits: Limits) -> None:
+        self._settings = settings
+        self._scheduler = scheduler
+        self._limits = limits
         self._jobs: OrderedDict[str, Job] = OrderedDict()
         self._by_key: dict[str, str] = {}
         self._lock = threading.Lock()
@@ -227,20 +215,13 @@ class JobStore:
         """Start ``run`` in the background, or return the job already started for the same
         canonical request (unless that one failed or was cancelled). Refuses ``cost`` beyond the job
         budget (422) and a new job when all ``max_jobs`` kept ones still run (503)."""
-        settings = self._engine.settings
-        if cost > settings.job_work_budget:
-            raise LimitExceeded(
-                ("body",),
-                f"this {kind} would take about {cost:.0f} work units; the job budget is "
-                f"{settings.job_work_budget:.0f}: ask for fewer points or a cheaper analysis",
-                kind="budget_exceeded",
-            )
+        self._limits.check_job_budget(cost, kind)
         key = canonical_key(kind, request)
         with self._lock:
             existing = self._jobs.get(self._by_key.get(key, ""))
             if existing is not None and existing.status in REUSABLE:
                 return existing
-            self._make_room(settings.max_jobs)
+            self._make_room(self._settings.max_jobs)
             job = Job(id=uuid.uuid4().hex, kind=kind, key=key, total=total)
             self._jobs[job.id] = job
             self._by_key[key] = job.id
@@ -270,7 +251,7 @@ class JobStore:
                 return
             job.status, job.started_at = "running", _now()
         try:
-            result = run(JobContext(self._engine, job))
+            result = run(JobContext(self._settings, self._scheduler, job))
         except JobStopped as stop:
             job.finish(
                 "failed" if stop.reason == "deadline" else "cancelled",
@@ -284,7 +265,7 @@ class JobStore:
     def _stopped_error(self, stop: JobStopped) -> JobError:
         if stop.reason == "cancelled":
             return JobError(loc=[], msg="cancelled at the client's request", type="cancelled")
-        limit = self._engine.settings.job_time_limit_s
+        limit = self._settings.job_time_limit_s
         return JobError(
             loc=[],
             msg=f"the job ran past this service's job time limit of {limit:g} s and was "
@@ -308,7 +289,7 @@ class JobStore:
             raise NotFound(
                 ("path", "job_id"),
                 f"no {kind} job {job_id!r} (unknown, or dropped: the service keeps the "
-                f"{self._engine.settings.max_jobs} most recent)",
+                f"{self._settings.max_jobs} most recent)",
             )
         return job
 
@@ -326,55 +307,3 @@ class JobStore:
         for job in jobs:
             if job.finish("cancelled", error=self._stopped_error(JobStopped("cancelled"))):
                 job.watch.cancel()
-
-
-def prefer_wait(header: str | None) -> float:
-    """Seconds the client asks to wait (``Prefer: wait=N``, RFC 7240 §4.3), capped at
-    :data:`MAX_WAIT_S`; 0 without the preference."""
-    match = _PREFER_WAIT.search(header or "")
-    return min(float(match.group(1)), MAX_WAIT_S) if match else 0.0
-
-
-async def respond_job(http: Request, job: Job, model: type[JobOut[Any]]) -> Response:
-    """The HTTP answer about ``job`` (POST, GET): after waiting up to ``Prefer: wait`` seconds
-    (without holding a thread), 200 with the job once it has finished, else 202; ``Location``
-    names the job."""
-    wait_s = prefer_wait(http.headers.get("prefer"))
-    end = time.monotonic() + wait_s
-    while not job.finished.is_set() and time.monotonic() < end:
-        await asyncio.sleep(min(POLL_S, max(0.0, end - time.monotonic())))
-    headers = {"Location": f"/v1/{job.kind}/{job.id}"}
-    if wait_s:
-        headers["Preference-Applied"] = f"wait={wait_s:g}"
-    status = 200 if job.finished.is_set() else 202
-    body = job.view(model).model_dump(mode="json")
-    return JSONResponse(body, status_code=status, headers=headers)
-
-
-def job_responses(model: type[JobOut[Any]]) -> dict[int | str, dict[str, Any]]:
-    """OpenAPI responses of the job routes (``responses=`` of POST and GET)."""
-    return {
-        200: {"model": model, "description": "The job has finished (within Prefer: wait)"},
-        202: {"model": model, "description": "The job is queued or running; poll Location"},
-        400: {"description": "The body is not well-formed JSON"},
-        404: {"description": "No such job (unknown or dropped)"},
-        503: {"description": "Every kept job is still running; retry after Retry-After s"},
-    }
-
-
-#: Methods a job resource (``/v1/<kind>/{job_id}``) answers.
-JOB_METHODS = ("GET", "DELETE")
-_OTHER_METHODS = ["POST", "PUT", "PATCH", "OPTIONS", "TRACE", "QUERY", "CONNECT"]
-
-
-def refuse_other_methods(router: APIRouter, path: str) -> None:
-    """Answer any other method on a job resource with 405 and ``Allow: GET, DELETE`` (with the
-    GET and DELETE routes separate, the router would list only the first one's method)."""
-
-    async def method_not_allowed(http: Request) -> Response:
-        detail = {"loc": [], "msg": f"{http.method} is not allowed here", "type": "not_allowed"}
-        response = error_response(http, 405, [detail])
-        response.headers["Allow"] = ", ".join(JOB_METHODS)
-        return response
-
-    router.add_api_route(path, method_not_allowed, methods=_OTHER_METHODS, include_in_schema=False)

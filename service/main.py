@@ -15,12 +15,12 @@ from fastapi import FastAPI
 from fastapi.routing import APIRoute
 
 from . import docs, errors, security, warmup
-from .cache import MODEL_VERSION
 from .config import Settings, get_settings
 from .engine import Engine
 from .logging import RequestContextMiddleware, configure_logging
 from .metrics import Metrics
 from .routes import api_router, health
+from .version import MODEL_VERSION
 
 DESCRIPTION = """Nonlinear vibrations of a rotor in journal (fluid-film) bearings.
 

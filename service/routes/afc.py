@@ -7,6 +7,7 @@ from functools import partial
 from fastapi import APIRouter, Request, Response
 
 from .. import analyses
+from ..analysis_http import respond
 from ..deps import EngineDep
 from ..errors import DEADLINE_RESPONSES
 from ..schemas.afc import AfcRequest, AfcResponse, ZonesResponse
@@ -20,9 +21,9 @@ def afc(body: AfcRequest, http: Request, engine: EngineDep) -> Response:
     """Amplitude–frequency characteristic: every branch found (synchronous, whirl) with its
     stability, the events (hopf, fold, neimark_sacker), the run-up and run-down response and
     the self-excited zones. ``method_used`` says which method answered."""
-    engine.check_speeds(body.speed)
-    return engine.respond(
-        http, "afc", body, partial(analyses.run_afc, body), cost=analyses.afc_cost(body)
+    engine.limits.check_speeds(body.speed)
+    return respond(
+        http, engine, "afc", body, partial(analyses.run_afc, body), cost=analyses.afc_cost(body)
     )
 
 
@@ -30,11 +31,11 @@ def afc(body: AfcRequest, http: Request, engine: EngineDep) -> Response:
 def zones(body: AfcRequest, http: Request, engine: EngineDep) -> Response:
     """Self-excited zones ``[start_rpm, end_rpm]`` with whirl ratios and amplitudes, the onset
     on run-up and the extinction on run-down (from the same computation as ``/v1/afc``)."""
-    engine.check_speeds(body.speed)
+    engine.limits.check_speeds(body.speed)
 
     def compute() -> ZonesResponse:
         full, _ = engine.result("afc", body, partial(analyses.run_afc, body))
         return full.zones_view()
 
     cost = analyses.afc_cost(body)
-    return engine.respond(http, "zones", body, compute, cost=cost, curve=False, local=True)
+    return respond(http, engine, "zones", body, compute, cost=cost, curve=False, local=True)

@@ -7,6 +7,7 @@ from functools import partial
 from fastapi import APIRouter, Request, Response
 
 from .. import analyses
+from ..analysis_http import respond
 from ..deps import EngineDep
 from ..errors import DEADLINE_RESPONSES
 from ..schemas.bearing import BearingRequest, BearingResponse
@@ -21,9 +22,10 @@ router = APIRouter(tags=["bearing"])
 def bearing(body: BearingRequest, http: Request, engine: EngineDep) -> Response:
     """One bearing at one speed: equilibrium, Sommerfeld number, film thickness, friction, and
     the 8 linear coefficients (per bearing; axes x horizontal, y up)."""
-    engine.check_rpm(body.speed_rpm, ("body", "speed_rpm"))
-    return engine.respond(
+    engine.limits.check_rpm(body.speed_rpm, ("body", "speed_rpm"))
+    return respond(
         http,
+        engine,
         "bearing",
         body,
         partial(analyses.run_bearing, body),

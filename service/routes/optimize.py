@@ -7,7 +7,7 @@ from starlette.concurrency import run_in_threadpool
 
 from .. import optimization
 from ..deps import EngineDep
-from ..jobs import job_responses, refuse_other_methods, respond_job
+from ..job_http import job_responses, refuse_other_methods, respond_job
 from ..schemas.optimize import OptimizeJob, OptimizeRequest
 
 router = APIRouter(tags=["optimize"])
@@ -24,7 +24,7 @@ async def optimize(body: OptimizeRequest, http: Request, engine: EngineDep) -> R
     thickness, maximum eccentricity, no self-excited zone in a speed band), by differential
     evolution (scipy). Checked up front (422): bounds inside each field's range, the work within
     the job budget. 202 + Location; ``Prefer: wait=N`` waits up to N s for the result."""
-    engine.check_speeds(body.speed)
+    engine.limits.check_speeds(body.speed)
     plan = await run_in_threadpool(optimization.plan, body)  # builds the corner systems
     job = engine.jobs.submit(KIND, body, plan.run, cost=plan.cost, total=plan.max_evaluations)
     return await respond_job(http, job, OptimizeJob)

@@ -7,6 +7,7 @@ from functools import partial
 from fastapi import APIRouter, Request, Response
 
 from .. import analyses
+from ..analysis_http import respond
 from ..deps import EngineDep
 from ..errors import DEADLINE_RESPONSES
 from ..schemas.stability import StabilityRequest, StabilityResponse
@@ -21,9 +22,10 @@ router = APIRouter(tags=["stability"])
 def stability(body: StabilityRequest, http: Request, engine: EngineDep) -> Response:
     """Linear stability over a speed range: Campbell diagram (frequencies, log decrements,
     whirl directions), damped critical speeds, the onset of instability and its whirl ratio."""
-    engine.check_speeds(body.speed)
-    return engine.respond(
+    engine.limits.check_speeds(body.speed)
+    return respond(
         http,
+        engine,
         "stability",
         body,
         partial(analyses.run_stability, body),

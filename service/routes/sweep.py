@@ -7,7 +7,7 @@ from starlette.concurrency import run_in_threadpool
 
 from .. import sweep as sweeps
 from ..deps import EngineDep
-from ..jobs import job_responses, refuse_other_methods, respond_job
+from ..job_http import job_responses, refuse_other_methods, respond_job
 from ..schemas.sweep import SweepJob, SweepRequest
 
 router = APIRouter(tags=["sweep"])
@@ -20,7 +20,7 @@ async def sweep(body: SweepRequest, http: Request, engine: EngineDep) -> Respons
     or a grid over two (the two-parameter stability map), computed in parallel as a job.
     Every point is checked up front like a single request (422 naming the parameter value);
     the work must fit the job budget. 202 + Location; ``Prefer: wait=N`` waits up to N s."""
-    engine.check_speeds(body.speed)
+    engine.limits.check_speeds(body.speed)
     plan = await run_in_threadpool(sweeps.plan, body)  # validates every point
     job = engine.jobs.submit(KIND, body, plan.run, cost=plan.cost, total=len(plan.requests))
     return await respond_job(http, job, SweepJob)

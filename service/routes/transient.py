@@ -7,6 +7,7 @@ from functools import partial
 from fastapi import APIRouter, Request, Response
 
 from .. import analyses
+from ..analysis_http import respond
 from ..deps import EngineDep
 from ..errors import DEADLINE_RESPONSES, LimitExceeded
 from ..schemas.transient import TransientRequest, TransientResponse
@@ -22,18 +23,19 @@ def transient(body: TransientRequest, http: Request, engine: EngineDep) -> Respo
     """Time integration of the full nonlinear equations at one speed (orbit, spectrum,
     classification) or a quasi-static run-up/run-down through a speed range."""
     if body.speed is not None:
-        engine.check_speeds(body.speed)
+        engine.limits.check_speeds(body.speed)
     else:
         assert body.speed_rpm is not None
-        engine.check_rpm(body.speed_rpm, ("body", "speed_rpm"))
+        engine.limits.check_rpm(body.speed_rpm, ("body", "speed_rpm"))
     limit = engine.settings.max_transient_revolutions
     if body.revolutions > limit:
         raise LimitExceeded(
             ("body", "revolutions"),
             f"revolutions ({body.revolutions}) exceeds this service's limit of {limit}",
         )
-    return engine.respond(
+    return respond(
         http,
+        engine,
         "transient",
         body,
         partial(analyses.run_transient, body),

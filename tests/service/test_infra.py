@@ -14,8 +14,8 @@ from service_cases import HORIZONTAL_RIGID
 
 from rjcalc_service.cache import ResultCache, canonical_key, etag
 from rjcalc_service.config import Settings
-from rjcalc_service.engine import negotiate
 from rjcalc_service.main import create_app
+from rjcalc_service.negotiation import negotiate
 from rjcalc_service.schemas.common import SpeedRange
 
 

@@ -17,7 +17,8 @@ from rjcalc_service import analyses
 from rjcalc_service.config import Settings
 from rjcalc_service.engine import Engine
 from rjcalc_service.errors import LimitExceeded, NotFound, ServiceBusy
-from rjcalc_service.jobs import Job, JobContext, JobStopped, prefer_wait
+from rjcalc_service.job_http import prefer_wait
+from rjcalc_service.jobs import Job, JobContext, JobStopped
 from rjcalc_service.metrics import Metrics
 from rjcalc_service.schemas.bearing import BearingRequest
 from rjcalc_service.schemas.common import OutModel

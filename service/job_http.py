@@ -1,0 +1,77 @@
+"""The HTTP side of jobs, shared by every job route (``/v1/sweep``, ``/v1/optimize``).
+
+:func:`respond_job` answers about a job of the store (:mod:`rjcalc_service.jobs`): ``202`` with
+``Location`` while it runs, ``200`` once it has finished, waiting up to ``Prefer: wait=N`` seconds
+for it (RFC 7240) without holding a thread. :func:`job_responses` documents those answers in
+OpenAPI, and :func:`refuse_other_methods` gives a job resource its 405 with ``Allow``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import re
+import time
+from typing import Any
+
+from fastapi import APIRouter, Request, Response
+from fastapi.responses import JSONResponse
+
+from .errors import error_response
+from .jobs import POLL_S, Job
+from .schemas.jobs import JobOut
+
+#: Longest ``Prefer: wait`` honoured [s].
+MAX_WAIT_S = 60.0
+_PREFER_WAIT = re.compile(r"(?:^|[,;\s])wait\s*=\s*(\d+(?:\.\d*)?)", re.IGNORECASE)
+
+
+def prefer_wait(header: str | None) -> float:
+    """Seconds the client asks to wait (``Prefer: wait=N``, RFC 7240 §4.3), capped at
+    :data:`MAX_WAIT_S`; 0 without the preference."""
+    match = _PREFER_WAIT.search(header or "")
+    return min(float(match.group(1)), MAX_WAIT_S) if match else 0.0
+
+
+async def respond_job(http: Request, job: Job, model: type[JobOut[Any]]) -> Response:
+    """The HTTP answer about ``job`` (POST, GET): after waiting up to ``Prefer: wait`` seconds
+    (without holding a thread), 200 with the job once it has finished, else 202; ``Location``
+    names the job."""
+    wait_s = prefer_wait(http.headers.get("prefer"))
+    end = time.monotonic() + wait_s
+    while not job.finished.is_set() and time.monotonic() < end:
+        await asyncio.sleep(min(POLL_S, max(0.0, end - time.monotonic())))
+    headers = {"Location": f"/v1/{job.kind}/{job.id}"}
+    if wait_s:
+        headers["Preference-Applied"] = f"wait={wait_s:g}"
+    status = 200 if job.finished.is_set() else 202
+    body = job.view(model).model_dump(mode="json")
+    return JSONResponse(body, status_code=status, headers=headers)
+
+
+def job_responses(model: type[JobOut[Any]]) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI responses of the job routes (``responses=`` of POST and GET)."""
+    return {
+        200: {"model": model, "description": "The job has finished (within Prefer: wait)"},
+        202: {"model": model, "description": "The job is queued or running; poll Location"},
+        400: {"description": "The body is not well-formed JSON"},
+        404: {"description": "No such job (unknown or dropped)"},
+        503: {"description": "Every kept job is still running; retry after Retry-After s"},
+    }
+
+
+#: Methods a job resource (``/v1/<kind>/{job_id}``) answers.
+JOB_METHODS = ("GET", "DELETE")
+_OTHER_METHODS = ["POST", "PUT", "PATCH", "OPTIONS", "TRACE", "QUERY", "CONNECT"]
+
+
+def refuse_other_methods(router: APIRouter, path: str) -> None:
+    """Answer any other method on a job resource with 405 and ``Allow: GET, DELETE`` (with the
+    GET and DELETE routes separate, the router would list only the first one's method)."""
+
+    async def method_not_allowed(http: Request) -> Response:
+        detail = {"loc": [], "msg": f"{http.method} is not allowed here", "type": "not_allowed"}
+        response = error_response(http, 405, [detail])
+        response.headers["Allow"] = ", ".join(JOB_METHODS)
+        return response
+
+    router.add_api_route(path, method_not_allowed, methods=_OTHER_METHODS, include_in_schema=False)
