@@ -10,6 +10,7 @@ Every error body has the same shape, FastAPI's own: ``{"detail": [{"loc", "msg",
   :class:`~rjcalc.RjcalcError` -> 422 with its ``type`` (nothing was computed)
 * a computation past its wall-clock limit -> 504 (``deadline_exceeded``; the work was stopped)
 * all kept jobs still running        -> 503 with ``Retry-After`` (``busy``)
+* a body over the size limit         -> 413 (``body_too_large``, :mod:`rjcalc_service.body_limit`)
 * anything else is a bug: :class:`rjcalc_service.logging.RequestContextMiddleware` logs it with the
   request id and its traceback and answers :func:`internal_error` (500, no internals). Tests show
   that no route produces it.
@@ -204,14 +205,17 @@ _HTTP_TYPES = {
 }
 
 
-def _http(request: Request, exc: Exception) -> JSONResponse:
-    """Starlette's own errors (unknown path, wrong method, unparsable body) in the common
-    shape, keeping their headers (``Allow`` on a 405)."""
-    assert isinstance(exc, StarletteHTTPException)
+def http_error_detail(exc: StarletteHTTPException) -> dict[str, object]:
+    """``{"loc", "msg", "type"}`` of an HTTP-level error: Starlette's own (unknown path, wrong
+    method, unparsable body) or the body-size limit's (:mod:`rjcalc_service.body_limit`)."""
     kind = _HTTP_TYPES.get(exc.status_code, "http_error")
-    response = error_response(
-        request, exc.status_code, [{"loc": [], "msg": str(exc.detail), "type": kind}]
-    )
+    return {"loc": [], "msg": str(exc.detail), "type": kind}
+
+
+def _http(request: Request, exc: Exception) -> JSONResponse:
+    """An HTTP-level error in the common shape, keeping its headers (``Allow`` on a 405)."""
+    assert isinstance(exc, StarletteHTTPException)
+    response = error_response(request, exc.status_code, [http_error_detail(exc)])
     response.headers.update(exc.headers or {})
     return response
 

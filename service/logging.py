@@ -128,11 +128,7 @@ class RequestContextMiddleware:
 
         try:
             await self.app(scope, receive, send_with_id)
-        except Exception as exc:  # the last resort: every exception here is a bug ...
-            if response_started and status == 413:
-                # ... but the body-size limit's 413: Starlette's limiter sends its response,
-                # then raises to unwind the request; its own outer layer swallows that
-                raise
+        except Exception as exc:  # the last resort: every exception here is a bug
             error_logger.error("unhandled error", exc_info=exc, extra={"request_id": rid})
             if response_started:
                 raise

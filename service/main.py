@@ -15,6 +15,7 @@ from fastapi import FastAPI
 from fastapi.routing import APIRoute
 
 from . import docs, errors, security, warmup
+from .body_limit import BodyLimitMiddleware
 from .config import Settings, get_settings
 from .engine import Engine
 from .logging import RequestContextMiddleware, configure_logging
@@ -58,10 +59,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         redoc_url=None,
         lifespan=lifespan,
         generate_unique_id_function=operation_id,
-        max_body_size=settings.max_body_bytes,
     )
     app.state.engine = engine
     errors.install(app)
+    # innermost: an unauthenticated client is refused (401) before its body is looked at
+    app.add_middleware(BodyLimitMiddleware, max_body_bytes=settings.max_body_bytes)
     security.install(app, settings)
     app.add_middleware(RequestContextMiddleware, metrics=metrics)
     app.include_router(health.router)

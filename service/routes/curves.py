@@ -18,9 +18,9 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
     400: {"model": ErrorBody, "description": "The body is not well-formed JSON"},
     406: {"model": ErrorBody, "description": "None of the Accept types can be produced"},
     413: {
-        # Starlette's body-size limit answers before the service's error handlers run
-        "description": "The body is larger than the service's limit (RJCALC_MAX_BODY_BYTES)",
-        "content": {"text/plain": {"schema": {"type": "string"}}},
+        "model": ErrorBody,
+        "description": "The body is larger than the service's limit (RJCALC_MAX_BODY_BYTES); "
+        "error type body_too_large",
     },
     504: {
         "model": ErrorBody,

@@ -180,6 +180,36 @@ def test_oversized_body_is_413(caplog: pytest.LogCaptureFixture) -> None:
     assert not [r for r in caplog.records if r.getMessage() == "unhandled error"]
 
 
+def test_oversized_body_is_the_common_error_body() -> None:
+    app = create_app(Settings(warm_presets=False, max_body_bytes=2048))
+    body = json.dumps({"system": HORIZONTAL_RIGID, "speed_rpm": 3000, "pad": "x" * 4096}).encode()
+    chunks = [body[i : i + 512] for i in range(0, len(body), 512)]
+    with TestClient(app) as client:
+        announced = client.post(
+            "/v1/bearing", content=body, headers={"content-type": "application/json"}
+        )
+        chunked = client.post(  # no Content-Length: counted while it is read
+            "/v1/bearing",
+            content=iter(chunks),
+            headers={"content-type": "application/json", "x-request-id": "big-1"},
+        )
+    for response in (announced, chunked):
+        assert response.status_code == 413
+        assert response.headers["content-type"] == "application/json"
+        body_out = response.json()
+        assert set(body_out) == {"detail", "request_id"}
+        assert body_out["request_id"] == response.headers["x-request-id"]
+        (error,) = body_out["detail"]
+        assert error["type"] == "body_too_large" and set(error) == {"loc", "msg", "type"}
+        assert "2048 bytes" in error["msg"]
+    assert chunked.json()["request_id"] == "big-1"
+    assert announced.json()["detail"] == chunked.json()["detail"]  # one answer, either way
+    documented = app.openapi()["paths"]["/v1/bearing"]["post"]["responses"]["413"]
+    assert documented["content"]["application/json"]["schema"] == {
+        "$ref": "#/components/schemas/ErrorBody"
+    }
+
+
 def test_json_only_result_refuses_csv(client: TestClient) -> None:
     response = client.post(
         "/v1/bearing",
