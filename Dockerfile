@@ -38,4 +38,5 @@ WORKDIR /tmp
 EXPOSE 8000
 HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
     CMD ["python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/livez', timeout=4)"]
-CMD ["uvicorn", "rjcalc_service.main:app", "--host", "0.0.0.0", "--port", "8000"]
+# --no-access-log: the service writes its own JSON access line per request (no second one)
+CMD ["uvicorn", "rjcalc_service.main:app", "--host", "0.0.0.0", "--port", "8000", "--no-access-log"]

@@ -34,8 +34,9 @@ install: $(VENV)/.installed
 
 # Server processes: uvicorn reads WEB_CONCURRENCY (default 1), e.g. `WEB_CONCURRENCY=2 make serve`;
 # each computes in its own pool of worker processes (RJCALC_WORKERS, default one per core).
+# --no-access-log: the service writes its own JSON access line per request (uvicorn's would double it).
 serve: $(VENV)/.installed-service
-	$(BIN)/uvicorn rjcalc_service.main:app --host $(HOST) --port $(PORT)
+	$(BIN)/uvicorn rjcalc_service.main:app --host $(HOST) --port $(PORT) --no-access-log
 
 # Debian tools some tests drive: $(call apt_tool,PACKAGE,PATH,WHAT NEEDS IT). As root we install
 # the package; otherwise we say so, and those tests fail (they never skip) until someone does.

@@ -244,9 +244,16 @@ def _presets(args: argparse.Namespace) -> bytes:
 
 
 def _serve(args: argparse.Namespace) -> int:
+    """The REST service; its own JSON line logs each request, so uvicorn's access log is off."""
     import uvicorn
 
-    uvicorn.run("rjcalc_service.main:app", host=args.host, port=args.port, workers=args.workers)
+    uvicorn.run(
+        "rjcalc_service.main:app",
+        host=args.host,
+        port=args.port,
+        workers=args.workers,
+        access_log=False,
+    )
     return EXIT_OK
 
 
