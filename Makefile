@@ -15,7 +15,7 @@ LOCK := requirements/service.lock
 LOCK_VENV := .lock-venv
 LINTED := $(wildcard src service tests benchmarks examples scripts)
 
-.PHONY: install serve test lint format browser wrk openapi lock bench load paper clean
+.PHONY: install serve test lint typecheck format browser wrk openapi lock bench load paper clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -63,11 +63,15 @@ lint: install
 	$(BIN)/ruff check $(LINTED)
 	$(BIN)/ruff format --check $(LINTED)
 
+# mypy --strict over the core and the service ([tool.mypy] in pyproject.toml says what is relaxed).
+typecheck: install
+	$(BIN)/mypy
+
 format: install
 	$(BIN)/ruff check --fix $(LINTED)
 	$(BIN)/ruff format $(LINTED)
 
-test: install browser wrk lint
+test: install browser wrk lint typecheck
 	$(BIN)/python -m pytest
 
 # openapi/openapi.json is a checked-in artefact; tests/service/test_openapi_is_current.py fails on drift.
@@ -100,4 +104,4 @@ paper: install
 	$(BIN)/python examples/paper/make_figures.py
 
 clean:
-	rm -rf $(VENV) $(LOCK_VENV) .pytest_cache build *.egg-info src/*.egg-info
+	rm -rf $(VENV) $(LOCK_VENV) .pytest_cache .mypy_cache build *.egg-info src/*.egg-info

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import threading
 from concurrent.futures import Future
+from typing import Any
 
 
 class Watch:
@@ -17,10 +18,10 @@ class Watch:
 
     def __init__(self) -> None:
         self.cancelled = threading.Event()
-        self._futures: set[Future[object]] = set()
+        self._futures: set[Future[Any]] = set()
         self._lock = threading.Lock()
 
-    def track(self, future: Future[object]) -> None:
+    def track(self, future: Future[Any]) -> None:
         """Stop ``future`` with the others on :meth:`cancel` (at once if already cancelled)."""
         with self._lock:
             if self.cancelled.is_set():
@@ -29,7 +30,7 @@ class Watch:
             self._futures.add(future)
         future.add_done_callback(self._forget)
 
-    def _forget(self, future: Future[object]) -> None:
+    def _forget(self, future: Future[Any]) -> None:
         with self._lock:
             self._futures.discard(future)
 

@@ -201,6 +201,7 @@ def _render(result: BaseModel, fmt: str) -> bytes:
     if fmt == "csv":
         from . import render
 
+        assert isinstance(result, render.Curve)  # _analysis refused a result without a table
         return render.to_csv(result)
     return (json.dumps(result.model_dump(mode="json"), indent=2, allow_nan=False) + "\n").encode()
 

@@ -12,12 +12,13 @@ from .engine import Engine
 
 def get_engine(request: Request) -> Engine:
     """The app's :class:`~rjcalc_service.engine.Engine` (limits, cache, metrics, readiness)."""
-    return request.app.state.engine
+    engine: Engine = request.app.state.engine  # Starlette types the app's state as Any
+    return engine
 
 
 def get_app_settings(request: Request) -> Settings:
     """The settings this app was built with."""
-    return request.app.state.engine.settings
+    return get_engine(request).settings
 
 
 EngineDep = Annotated[Engine, Depends(get_engine)]

@@ -69,7 +69,11 @@ def refuse_other_methods(router: APIRouter, path: str) -> None:
     GET and DELETE routes separate, the router would list only the first one's method)."""
 
     async def method_not_allowed(http: Request) -> Response:
-        detail = {"loc": [], "msg": f"{http.method} is not allowed here", "type": "not_allowed"}
+        detail: dict[str, object] = {
+            "loc": [],
+            "msg": f"{http.method} is not allowed here",
+            "type": "not_allowed",
+        }
         response = error_response(http, 405, [detail])
         response.headers["Allow"] = ", ".join(JOB_METHODS)
         return response

@@ -26,7 +26,7 @@ from concurrent.futures import wait as wait_futures
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from functools import partial
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 from pydantic import BaseModel
 
@@ -40,6 +40,8 @@ from .schemas.common import OutModel
 from .schemas.jobs import JobError, JobOut, JobProgress, JobStatus, PointError
 
 logger = logging.getLogger("service.jobs")
+Req = TypeVar("Req", bound=BaseModel)
+Out = TypeVar("Out", bound=OutModel)
 
 __all__ = ["Job", "JobContext", "JobStopped", "JobStore", "PointError"]
 
@@ -136,11 +138,11 @@ class JobContext:
     def evaluate(
         self,
         analysis: str,
-        requests: Sequence[BaseModel],
-        run: Callable[[BaseModel], OutModel],
+        requests: Sequence[Req],
+        run: Callable[[Req], Out],
         *,
         on_point: Callable[[int, int], None] | None = None,
-    ) -> list[OutModel | PointError]:
+    ) -> list[Out | PointError]:
         """``run(request)`` for every request, in parallel on the worker pool (at most one task
         per worker at a time, so that other requests keep their turn), each through the
         scheduler's cache. ``run`` must be a module-level function (it is pickled).
@@ -150,7 +152,7 @@ class JobContext:
         finishes. Raises :class:`JobStopped` when the job is cancelled or past its deadline
         (the outstanding work is stopped first)."""
         self.check()
-        results: list[OutModel | PointError | None] = [None] * len(requests)
+        results: list[Out | PointError | None] = [None] * len(requests)
         executor = ThreadPoolExecutor(
             max_workers=max(1, min(self._scheduler.workers.size, len(requests))),
             thread_name_prefix=f"rjcalc-job-{self._job.id[:8]}",
@@ -175,9 +177,7 @@ class JobContext:
             executor.shutdown(wait=False, cancel_futures=True)
         return results  # type: ignore[return-value]
 
-    def _one(
-        self, analysis: str, request: BaseModel, run: Callable[[BaseModel], OutModel]
-    ) -> OutModel | PointError:
+    def _one(self, analysis: str, request: Req, run: Callable[[Req], Out]) -> Out | PointError:
         try:
             value, _ = self._scheduler.result(
                 analysis, request, partial(run, request), watch=self._job.watch

@@ -73,7 +73,8 @@ def configure_logging(level: str) -> None:
 
 def _header(scope: Scope, name: str) -> str | None:
     raw = name.encode("latin-1")
-    for key, value in scope.get("headers", ()):
+    headers: list[tuple[bytes, bytes]] = scope.get("headers", [])
+    for key, value in headers:
         if key.lower() == raw:
             return value.decode("latin-1")
     return None

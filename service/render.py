@@ -12,7 +12,7 @@ from __future__ import annotations
 import csv
 import io
 from collections.abc import Callable, Sequence
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 CSV = "text/csv"
 SVG = "image/svg+xml"
@@ -22,6 +22,7 @@ FIGURE_SIZE_IN = (8.0, 5.0)
 PNG_DPI = 110
 
 
+@runtime_checkable
 class Curve(Protocol):
     """A response model that has a table form."""
 

@@ -137,7 +137,7 @@ class WorkerPool:
                 )
             return self._pool
 
-    def submit(self, task: Callable[[], T], timeout: float | None) -> ProcessFuture:
+    def submit(self, task: Callable[[], T], timeout: float | None) -> ProcessFuture[T]:
         """Schedule ``task``; past ``timeout`` seconds of running its worker is ended."""
         return self._running_pool().schedule(_call, args=(task,), timeout=timeout)
 
@@ -186,7 +186,7 @@ def _end(pool: ProcessPool | None) -> None:
         pool.join(JOIN_TIMEOUT_S)
 
 
-def wait(future: ProcessFuture, deadline: float, limit_s: float, what: str) -> T:
+def wait(future: ProcessFuture[T], deadline: float, limit_s: float, what: str) -> T:
     """The result of a scheduled task by ``deadline`` (``time.monotonic()``), counted from the
     request, so that time queued behind other tasks counts too: past it the task is cancelled
     (a running worker is ended) and :class:`DeadlineExceeded` (limit ``limit_s``) raised;

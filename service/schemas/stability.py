@@ -78,10 +78,10 @@ class StabilityResponse(OutModel):
             threshold_rpm=clean.scalar("threshold_rpm", threshold),
             whirl_ratio=clean.scalar("whirl_ratio", result.whirl_ratio),
             critical_speeds_rpm=clean.array(
-                "critical_speeds_rpm", rad_s_to_rpm(np.asarray(result.critical_speeds))
+                "critical_speeds_rpm", np.asarray(rad_s_to_rpm(np.asarray(result.critical_speeds)))
             ),
             campbell=Campbell(
-                speed_rpm=[float(v) for v in rad_s_to_rpm(result.speeds)],
+                speed_rpm=[float(v) for v in np.asarray(rad_s_to_rpm(result.speeds))],
                 stable=[bool(v) for v in result.stable],
                 growth_rate_per_s=clean.array("campbell.growth_rate_per_s", result.growth_rate),
                 modes=modes,

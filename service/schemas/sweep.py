@@ -106,7 +106,7 @@ class SweepParameter(StrictModel):
     path: str = Field(
         min_length=1,
         max_length=200,
-        json_schema_extra={"enum": SWEEP_PATHS},
+        json_schema_extra={"enum": [*SWEEP_PATHS]},
         description="Field path in the request, e.g. system.support.damping_ns_per_m, "
         "system.oil.viscosity_pa_s, system.oil.grade (string values; give the base oil by grade "
         "and temperature), system.bearing.radial_clearance_m, system.rotor.unbalance_m",

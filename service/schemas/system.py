@@ -9,7 +9,7 @@ naming the same field (:mod:`rjcalc_service.errors`).
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import ConfigDict, Discriminator, Field, Tag, model_validator
 
@@ -26,7 +26,7 @@ from rjcalc.model import (
 from .common import Integer, StrictModel, relation_error
 
 FilmModel = Literal["short_half", "short_full", "long_half", "long_full"]
-assert set(FILM_MODELS) == set(FilmModel.__args__)  # the schema enum follows the core's list
+assert set(FILM_MODELS) == set(get_args(FilmModel))  # the schema enum follows the core's list
 
 # Physical ranges beyond which the model is meaningless for a machine (loose on purpose: they
 # catch unit mistakes such as millimetres sent as metres, not unusual designs).
@@ -262,6 +262,7 @@ class OilIn(StrictModel):
         """Dynamic viscosity [Pa s], from the oil catalogue when a grade is given."""
         if self.viscosity_pa_s is not None:
             return self.viscosity_pa_s
+        assert self.grade is not None and self.temperature_c is not None  # the validator's rule
         return float(oils.dynamic_viscosity(self.grade, self.temperature_c))
 
 
