@@ -1,4 +1,4 @@
-"""The ASGI application: ``service.main:app``; :func:`create_app` builds a fresh one.
+"""The ASGI application: ``rjcalc_service.main:app``; :func:`create_app` builds a fresh one.
 
 Only assembly happens here: settings, logging, the request middleware, the error map, the
 routers (``/v1`` for analyses and catalogues, health at the root, offline ``/docs``), the
@@ -15,12 +15,13 @@ from fastapi import FastAPI
 from fastapi.routing import APIRoute
 
 from . import docs, errors, security, warmup
-from .cache import MODEL_VERSION
+from .body_limit import BodyLimitMiddleware
 from .config import Settings, get_settings
 from .engine import Engine
 from .logging import RequestContextMiddleware, configure_logging
 from .metrics import Metrics
 from .routes import api_router, health
+from .version import MODEL_VERSION
 
 DESCRIPTION = """Nonlinear vibrations of a rotor in journal (fluid-film) bearings.
 
@@ -58,10 +59,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         redoc_url=None,
         lifespan=lifespan,
         generate_unique_id_function=operation_id,
-        max_body_size=settings.max_body_bytes,
     )
     app.state.engine = engine
     errors.install(app)
+    # innermost: an unauthenticated client is refused (401) before its body is looked at
+    app.add_middleware(BodyLimitMiddleware, max_body_bytes=settings.max_body_bytes)
     security.install(app, settings)
     app.add_middleware(RequestContextMiddleware, metrics=metrics)
     app.include_router(health.router)

@@ -4,8 +4,8 @@ A computation runs in a process of a :class:`pebble.ProcessPool`, never in the s
 threads: it cannot hold the server's GIL against the health checks, and past its time limit
 pebble ends the process (the work stops; a new worker takes its place) and the caller gets
 :class:`DeadlineExceeded`. Workers come from a ``forkserver`` that has imported
-:mod:`service.analyses` (numpy, scipy, the core) once, so a new worker is ready in milliseconds
-and the threaded server is never forked.
+:mod:`rjcalc_service.analyses` (numpy, scipy, the core) once, so a new worker is ready in
+milliseconds and the threaded server is never forked.
 
 A task is a picklable callable without arguments, e.g. ``functools.partial(analyses.run_afc,
 body)`` (a module-level function and a validated request model). Its result or its exception
@@ -48,7 +48,7 @@ T = TypeVar("T")
 
 #: Modules the forkserver imports once, so that every forked worker starts with them loaded
 #: (this module too: it unpickles every task, and imports the error types, i.e. FastAPI).
-PRELOAD = ["service.analyses", "service.workers"]
+PRELOAD = ["rjcalc_service.analyses", "rjcalc_service.workers"]
 #: Scheduling priority of the workers below the server's (``nice`` increment): on a busy machine
 #: the event loop and the request threads get the CPU first, so health checks stay fast.
 WORKER_NICENESS = 10
@@ -137,7 +137,7 @@ class WorkerPool:
                 )
             return self._pool
 
-    def submit(self, task: Callable[[], T], timeout: float | None) -> ProcessFuture:
+    def submit(self, task: Callable[[], T], timeout: float | None) -> ProcessFuture[T]:
         """Schedule ``task``; past ``timeout`` seconds of running its worker is ended."""
         return self._running_pool().schedule(_call, args=(task,), timeout=timeout)
 
@@ -186,7 +186,7 @@ def _end(pool: ProcessPool | None) -> None:
         pool.join(JOIN_TIMEOUT_S)
 
 
-def wait(future: ProcessFuture, deadline: float, limit_s: float, what: str) -> T:
+def wait(future: ProcessFuture[T], deadline: float, limit_s: float, what: str) -> T:
     """The result of a scheduled task by ``deadline`` (``time.monotonic()``), counted from the
     request, so that time queued behind other tasks counts too: past it the task is cancelled
     (a running worker is ended) and :class:`DeadlineExceeded` (limit ``limit_s``) raised;
