@@ -41,9 +41,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
-from scipy.optimize import NonlinearConstraint, differential_evolution
+import numpy.typing as npt
+from scipy.optimize import NonlinearConstraint, OptimizeResult, differential_evolution
 
 from ..errors import InputError
 
@@ -91,10 +93,10 @@ class EvaluatedPoints:
     """Every design evaluated, in order: x (E, N) in the variables' units, objective (E,),
     violations (E, M) (NaN replaced by inf), feasible (E,) bool."""
 
-    x: np.ndarray
-    objective: np.ndarray
-    violations: np.ndarray
-    feasible: np.ndarray
+    x: npt.NDArray[np.float64]
+    objective: npt.NDArray[np.float64]
+    violations: npt.NDArray[np.float64]
+    feasible: npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True)
@@ -110,16 +112,16 @@ class DesignResult:
     feasible); points: every design evaluated.
     """
 
-    x: np.ndarray
+    x: npt.NDArray[np.float64]
     objective: float
-    violations: np.ndarray
+    violations: npt.NDArray[np.float64]
     feasible: bool
     success: bool
     status: int
     message: str
     evaluations: int
     generations: int
-    history: np.ndarray
+    history: npt.NDArray[np.float64]
     points: EvaluatedPoints
     constraint_names: tuple[str, ...] = field(default=())
 
@@ -179,17 +181,20 @@ class _Space:
 
     @property
     def bounds(self) -> list[tuple[float, float]]:
-        return [self._to_search(v, v.lower, v.upper) for v in self.variables]
+        # cast: _to_search gives one value per argument, here two
+        return [
+            cast(tuple[float, float], self._to_search(v, v.lower, v.upper)) for v in self.variables
+        ]
 
     @staticmethod
     def _to_search(v: Variable, *values: float) -> tuple[float, ...]:
         return tuple(math.log10(x) if v.log else float(x) for x in values)
 
     @property
-    def integrality(self) -> np.ndarray:
+    def integrality(self) -> npt.NDArray[np.bool_]:
         return np.array([v.integer for v in self.variables])
 
-    def to_design(self, t: np.ndarray) -> np.ndarray:
+    def to_design(self, t: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """Search coordinates (S, N) -> designs (S, N) in the variables' units, never outside
         the bounds (``10 ** log10(lower)`` may round below ``lower``)."""
         logs = np.array([v.log for v in self.variables])
@@ -198,18 +203,22 @@ class _Space:
         )
         return np.clip(np.where(logs, 10.0 ** np.where(logs, t, 0.0), t), lower, upper)
 
-    def key(self, t: np.ndarray) -> bytes:
+    def key(self, t: npt.NDArray[np.float64]) -> bytes:
         """Memo key of one design (N,): its position in the box, rounded to SAME_DESIGN."""
+        lo: npt.NDArray[np.float64]
+        hi: npt.NDArray[np.float64]
         lo, hi = np.array(self.bounds).T
         return np.round((t - lo) / (hi - lo) / SAME_DESIGN).astype(np.int64).tobytes()
 
-    def initial(self, population: int, rng: np.random.Generator) -> np.ndarray:
+    def initial(self, population: int, rng: np.random.Generator) -> npt.NDArray[np.float64]:
         """Latin hypercube start (S, N) in search coordinates, integer variables on whole
         values (scipy's own default start, but of exactly ``population`` members)."""
         # imported here: scipy.stats takes ~0.35 s to import, a third of the service's cold start
         from scipy.stats import qmc
 
-        unit = qmc.LatinHypercube(d=len(self.variables), rng=rng).random(population)
+        unit: npt.NDArray[np.float64] = qmc.LatinHypercube(d=len(self.variables), rng=rng).random(
+            population
+        )
         out = np.empty_like(unit)
         for j, (v, (lo, hi)) in enumerate(zip(self.variables, self.bounds, strict=True)):
             if v.integer:
@@ -225,19 +234,24 @@ class _Space:
 class _Memo:
     """Evaluations by design, filled a batch at a time; remembers every design in order."""
 
-    def __init__(self, space: _Space, evaluate_batch, n_constraints: int) -> None:
+    def __init__(
+        self,
+        space: _Space,
+        evaluate_batch: Callable[[npt.NDArray[np.float64]], Sequence[Evaluation]],
+        n_constraints: int,
+    ) -> None:
         self.space = space
         self.evaluate_batch = evaluate_batch
         self.n_constraints = n_constraints
         self.known: dict[bytes, int] = {}
-        self.x: list[np.ndarray] = []
+        self.x: list[npt.NDArray[np.float64]] = []
         self.objective: list[float] = []
-        self.violations: list[np.ndarray] = []
+        self.violations: list[npt.NDArray[np.float64]] = []
 
-    def lookup(self, t: np.ndarray) -> np.ndarray:
+    def lookup(self, t: npt.NDArray[np.float64]) -> npt.NDArray[np.int_]:
         """Indices (S,) of designs t (S, N) in the record, evaluating the new ones in one batch."""
         keys = [self.space.key(row) for row in t]
-        new: dict[bytes, np.ndarray] = {}
+        new: dict[bytes, npt.NDArray[np.float64]] = {}
         for k, row in zip(keys, t, strict=True):
             if k not in self.known and k not in new:
                 new[k] = row
@@ -245,7 +259,7 @@ class _Memo:
             self._evaluate(new)
         return np.array([self.known[k] for k in keys], dtype=int)
 
-    def _evaluate(self, new: dict[bytes, np.ndarray]) -> None:
+    def _evaluate(self, new: dict[bytes, npt.NDArray[np.float64]]) -> None:
         designs = self.space.to_design(np.array(list(new.values())))
         results = list(self.evaluate_batch(designs))
         if len(results) != len(designs):
@@ -287,7 +301,7 @@ class _Memo:
 
 
 def minimize_design(
-    evaluate_batch: Callable[[np.ndarray], Sequence[Evaluation]],
+    evaluate_batch: Callable[[npt.NDArray[np.float64]], Sequence[Evaluation]],
     variables: Sequence[Variable],
     *,
     constraint_names: Sequence[str] = (),
@@ -320,14 +334,18 @@ def minimize_design(
     rng = np.random.default_rng(seed)
     start = space.initial(population, rng)
 
-    def violations(t: np.ndarray) -> np.ndarray:  # (N, S) or (N,) -> (M + 1, S) or (M + 1,)
+    def violations(
+        t: npt.NDArray[np.float64],
+    ) -> npt.NDArray[np.float64]:  # (N, S) or (N,) -> (M + 1, S) or (M + 1,)
         rows = memo.lookup(np.atleast_2d(t.T))
         user = np.array([memo.violations[i] for i in rows]).reshape(rows.size, -1)
         failed = [0.0 if math.isfinite(memo.objective[i]) else 1.0 for i in rows]
         out = np.column_stack([user, failed]).T
         return out if t.ndim == 2 else out[:, 0]
 
-    def objective(t: np.ndarray) -> np.ndarray:  # (N, S) -> (S,); only feasible designs
+    def objective(
+        t: npt.NDArray[np.float64],
+    ) -> npt.NDArray[np.float64]:  # (N, S) -> (S,); only feasible designs
         return np.array([memo.objective[i] for i in memo.lookup(np.atleast_2d(t.T))])
 
     memo.lookup(start)  # the initial population as one batch (scipy would ask one design first)
@@ -336,7 +354,7 @@ def minimize_design(
         on_generation(0, history[0])
     stopped: list[int] = []
 
-    def callback(intermediate_result) -> bool:
+    def callback(intermediate_result: OptimizeResult) -> bool:
         history.append(memo.best_feasible())
         if on_generation is not None:
             on_generation(len(history) - 1, history[-1])
@@ -364,7 +382,7 @@ def minimize_design(
     return _result(memo, space, result.x, status, len(history) - 1, np.array(history), names)
 
 
-def _termination(result, tolerance: float) -> int:
+def _termination(result: OptimizeResult, tolerance: float) -> int:
     """CONVERGED when the final population meets scipy's criterion, else MAX_GENERATIONS."""
     energies = np.asarray(result.population_energies)
     if np.all(np.isfinite(energies)) and np.std(energies) <= tolerance * abs(np.mean(energies)):
@@ -380,7 +398,15 @@ _STATUS_TEXT = {
 }
 
 
-def _result(memo: _Memo, space: _Space, t_best, status, generations, history, names):
+def _result(
+    memo: _Memo,
+    space: _Space,
+    t_best: npt.NDArray[np.float64],
+    status: int,
+    generations: int,
+    history: npt.NDArray[np.float64],
+    names: Sequence[str],
+) -> DesignResult:
     points = memo.points()
     best = int(memo.lookup(np.atleast_2d(t_best))[0])
     feasible = bool(points.feasible[best])
