@@ -31,6 +31,7 @@ import math
 import re
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import cast
 
 import numpy as np
 from scipy.optimize import brentq
@@ -97,7 +98,8 @@ def viscosity_index(nu40: float, nu100: float) -> float:
     if nu40 >= high:
         return 100.0 * (low - nu40) / (low - high)
     n = (math.log10(high) - math.log10(nu40)) / math.log10(nu100)
-    return (10.0**n - 1.0) / _VI_ABOVE_100 + 100.0
+    # cast, not float(): float ** float is typed Any (a negative base gives complex); 10 > 0
+    return cast(float, (10.0**n - 1.0) / _VI_ABOVE_100 + 100.0)
 
 
 def nu100_for_viscosity_index(nu40: float, index: float) -> float:
@@ -156,7 +158,10 @@ class Oil:
 
 def _walther_nu(a: float, b: float, temperature_c: float) -> float:
     """ASTM D341: ``nu = 10^(10^(A - B log10 T)) - 0.7`` [cSt], ``T`` [K]."""
-    return 10.0 ** (10.0 ** (a - b * math.log10(temperature_c + KELVIN))) - WALTHER_OFFSET
+    # cast: float ** float is typed Any (complex for a negative base); both bases are 10
+    return cast(
+        float, 10.0 ** (10.0 ** (a - b * math.log10(temperature_c + KELVIN))) - WALTHER_OFFSET
+    )
 
 
 def walther_constants(t1_c: float, nu1: float, t2_c: float, nu2: float) -> tuple[float, float]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from .errors import InputError
 from .model import Bearing, Rotor, Support, System, rpm_to_rad_s, shaft_stiffness_from_geometry
@@ -48,7 +49,7 @@ class SpeedRange:
     stop_rpm: float
     points: int
 
-    def speeds(self) -> np.ndarray:
+    def speeds(self) -> npt.NDArray[np.float64]:
         """The speeds [rad/s], (points,)."""
         return np.asarray(rpm_to_rad_s(np.linspace(self.start_rpm, self.stop_rpm, self.points)))
 
