@@ -33,8 +33,10 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
+import numpy.typing as npt
 from scipy.optimize import brentq
 
 from ..errors import ContactError, InputError
@@ -42,9 +44,14 @@ from ..errors import ContactError, InputError
 logger = logging.getLogger(__name__)
 
 #: ``residual(u, lam) -> (R (n,), dR/du (n, n), dR/dlam (n,))``
-Residual = Callable[[np.ndarray, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+Residual = Callable[
+    [npt.NDArray[np.float64], float],
+    tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]],
+]
 #: ``stop(u, lam) -> reason | None``: a user guard that ends the branch cleanly.
-StopGuard = Callable[[np.ndarray, float], "str | None"]
+StopGuard = Callable[[npt.NDArray[np.float64], float], "str | None"]
+#: ``(R_u (n, n), R_lam (n,))`` at one branch point.
+_Jacobian = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]
 
 GROW = 1.5  # step growth factor after a fast corrector
 SHRINK = 0.5  # step reduction after a failed or slow corrector
@@ -70,11 +77,11 @@ class Branch:
     njev: bordered-system factorisations (each residual call also returns the Jacobian).
     """
 
-    u: np.ndarray
-    lam: np.ndarray
-    folds: np.ndarray
-    fold_u: np.ndarray
-    fold_lam: np.ndarray
+    u: npt.NDArray[np.float64]
+    lam: npt.NDArray[np.float64]
+    folds: npt.NDArray[np.int_]
+    fold_u: npt.NDArray[np.float64]
+    fold_lam: npt.NDArray[np.float64]
     status: int
     message: str
     nfev: int
@@ -93,22 +100,30 @@ class _Counter:
         self.nfev = 0
         self.njev = 0
 
-    def __call__(self, u: np.ndarray, lam: float):
+    def __call__(
+        self, u: npt.NDArray[np.float64], lam: float
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         self.nfev += 1
         r, ju, jl = self.residual(u, lam)
         return np.asarray(r, float), np.atleast_2d(ju), np.asarray(jl, float)
 
-    def solve(self, mat: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    def solve(
+        self, mat: npt.NDArray[np.float64], rhs: npt.NDArray[np.float64]
+    ) -> npt.NDArray[np.float64]:
         self.njev += 1
-        return np.linalg.solve(mat, rhs)
+        return cast("npt.NDArray[np.float64]", np.linalg.solve(mat, rhs))  # stubs: floating[Any]
 
 
-def _bordered(ju: np.ndarray, jl: np.ndarray, row: np.ndarray) -> np.ndarray:
+def _bordered(
+    ju: npt.NDArray[np.float64], jl: npt.NDArray[np.float64], row: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
     """The (n+1, n+1) matrix ``[[R_u, R_lam], [row]]``."""
     return np.vstack([np.column_stack([ju, jl]), row])
 
 
-def _tangent(fun: _Counter, jac: tuple[np.ndarray, np.ndarray], prev: np.ndarray) -> np.ndarray:
+def _tangent(
+    fun: _Counter, jac: _Jacobian, prev: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
     """Unit tangent for the Jacobian ``jac = (R_u, R_lam)`` at a branch point, oriented along
     ``prev`` (Seydel eq. 4.8)."""
     rhs = np.zeros(prev.size)
@@ -117,7 +132,9 @@ def _tangent(fun: _Counter, jac: tuple[np.ndarray, np.ndarray], prev: np.ndarray
     return t / np.linalg.norm(t)
 
 
-def _safe_tangent(fun: _Counter, jac, prev: np.ndarray) -> np.ndarray | None:
+def _safe_tangent(
+    fun: _Counter, jac: _Jacobian, prev: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64] | None:
     """:func:`_tangent`, or None where the bordered matrix is singular or not finite."""
     try:
         t = _tangent(fun, jac, prev)
@@ -126,12 +143,18 @@ def _safe_tangent(fun: _Counter, jac, prev: np.ndarray) -> np.ndarray | None:
     return t if np.all(np.isfinite(t)) else None
 
 
-def _jacobian_at(fun: _Counter, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _jacobian_at(fun: _Counter, x: npt.NDArray[np.float64]) -> _Jacobian:
     _, ju, jl = fun(x[:-1], x[-1])
     return ju, jl
 
 
-def _correct(fun: _Counter, x_pred: np.ndarray, normal: np.ndarray, tol: float, max_iter: int):
+def _correct(
+    fun: _Counter,
+    x_pred: npt.NDArray[np.float64],
+    normal: npt.NDArray[np.float64],
+    tol: float,
+    max_iter: int,
+) -> tuple[npt.NDArray[np.float64] | None, int, _Jacobian | None]:
     """Newton on ``R = 0, normal·(x - x_pred) = 0``: (solution or None, iterations used,
     the Jacobian ``(R_u, R_lam)`` of the last iterate).
 
@@ -159,8 +182,8 @@ def _correct(fun: _Counter, x_pred: np.ndarray, normal: np.ndarray, tol: float, 
 
 
 def newton(
-    residual: Residual, u0: np.ndarray, lam: float, tol: float = 1e-10, max_iter: int = 30
-) -> tuple[np.ndarray | None, int]:
+    residual: Residual, u0: npt.ArrayLike, lam: float, tol: float = 1e-10, max_iter: int = 30
+) -> tuple[npt.NDArray[np.float64] | None, int]:
     """Newton's method on ``R(u, lam) = 0`` at fixed ``lam``: (solution or None, residual calls).
 
     Converged when the update is below ``tol`` (max norm).
@@ -181,17 +204,22 @@ def newton(
 
 
 def _refine_fold(
-    fun: _Counter, x: np.ndarray, t: np.ndarray, ds: float, tol: float, max_iter: int
-) -> np.ndarray | None:
+    fun: _Counter,
+    x: npt.NDArray[np.float64],
+    t: npt.NDArray[np.float64],
+    ds: float,
+    tol: float,
+    max_iter: int,
+) -> npt.NDArray[np.float64] | None:
     """Fold between ``x`` (tangent ``t``) and the point a step ``ds`` further: the point of
     the branch, reached by predictor–corrector from ``x`` with step ``s`` in ``(0, ds]``,
     where the oriented tangent has ``dlam/ds = 0`` (Brent on ``s``)."""
 
-    def point(s: float):
+    def point(s: float) -> tuple[npt.NDArray[np.float64], _Jacobian]:
         y, _, jac = _correct(fun, x + s * t, t, tol, max_iter)
         if y is None:
             raise ArithmeticError("corrector failed while refining a fold")
-        return y, jac
+        return y, cast("_Jacobian", jac)  # _correct gives a Jacobian with every solution
 
     def lam_rate(s: float) -> float:
         return float(_tangent(fun, point(s)[1], t)[-1]) if s > 0.0 else float(t[-1])
@@ -204,8 +232,13 @@ def _refine_fold(
 
 
 def _crossing(
-    fun: _Counter, x0: np.ndarray, x1: np.ndarray, lam_end: float, tol: float, max_iter: int
-) -> np.ndarray | None:
+    fun: _Counter,
+    x0: npt.NDArray[np.float64],
+    x1: npt.NDArray[np.float64],
+    lam_end: float,
+    tol: float,
+    max_iter: int,
+) -> npt.NDArray[np.float64] | None:
     """The branch point at ``lam = lam_end`` between ``x0`` and ``x1`` (natural Newton from
     the linear interpolant)."""
     frac = (lam_end - x0[-1]) / (x1[-1] - x0[-1])
@@ -216,7 +249,7 @@ def _crossing(
 
 def continue_branch(
     residual: Residual,
-    u0: np.ndarray,
+    u0: npt.ArrayLike,
     lam0: float,
     lam_bounds: tuple[float, float],
     *,
@@ -277,11 +310,12 @@ def continue_branch(
     t = _tangent(fun, _jacobian_at(fun, x), seed)
     points = [x]
     folds: list[int] = []
-    fold_points: list[np.ndarray] = []
+    fold_points: list[npt.NDArray[np.float64]] = []
     status, message = 1, f"step limit {max_steps} reached"
     for _ in range(max_steps):
         x_new, its, jac = _correct(fun, x + ds * t, t, tol, max_iter)
-        t_new = None if x_new is None else _safe_tangent(fun, jac, t)
+        # cast: _correct gives a Jacobian with every solution
+        t_new = None if x_new is None else _safe_tangent(fun, cast("_Jacobian", jac), t)
         if (
             x_new is None
             or t_new is None

@@ -183,7 +183,8 @@ class _Space:
     def bounds(self) -> list[tuple[float, float]]:
         # cast: _to_search gives one value per argument, here two
         return [
-            cast(tuple[float, float], self._to_search(v, v.lower, v.upper)) for v in self.variables
+            cast("tuple[float, float]", self._to_search(v, v.lower, v.upper))
+            for v in self.variables
         ]
 
     @staticmethod
