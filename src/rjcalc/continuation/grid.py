@@ -8,17 +8,32 @@ vertices are then resampled at the requested speeds by Newton's method, with fol
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TypedDict
 
 import numpy as np
+import numpy.typing as npt
 
-from .arclength import JAC_STEP, NEWTON_ITER, NEWTON_TOL, Branch, StopGuard, continue_branch
+from .arclength import (
+    JAC_STEP,
+    NEWTON_ITER,
+    NEWTON_TOL,
+    Branch,
+    Residual,
+    StopGuard,
+    continue_branch,
+)
+
+#: A vectorised problem ``fun(u (P, n), lam (P,)) -> R (P, n)``.
+VectorFun = Callable[[npt.NDArray[np.float64], npt.NDArray[np.float64]], npt.NDArray[np.float64]]
 
 # --- many small problems at once, and branches resampled on a grid -------------------------------
 
 
-def vector_newton(fun, u: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def vector_newton(
+    fun: VectorFun, u: npt.ArrayLike, lam: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
     """Newton's method on ``fun(u (P, n), lam (P,)) -> (P, n)`` for all P problems at once.
 
     For problems posed in scaled unknowns. Forward-difference Jacobian (step ``JAC_STEP``);
@@ -51,11 +66,13 @@ def vector_newton(fun, u: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, np.n
     return u, ok
 
 
-def fd_residual(fun):
+def fd_residual(fun: VectorFun) -> Residual:
     """Adapt a vectorised ``fun(u (P, n), lam (P,))`` to the continuation protocol
     ``(u (n,), lam) -> (R, dR/du, dR/dlam)`` with central differences (step ``JAC_STEP``)."""
 
-    def residual(u: np.ndarray, lam: float):
+    def residual(
+        u: npt.NDArray[np.float64], lam: float
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         n = u.size
         h = JAC_STEP
         eye = np.eye(n)
@@ -79,17 +96,17 @@ class GridBranch:
     of the two directions); nfev: residual calls of the continuation.
     """
 
-    u: np.ndarray
-    lam: np.ndarray
-    grid: np.ndarray
-    fold: np.ndarray
-    segment: np.ndarray
+    u: npt.NDArray[np.float64]
+    lam: npt.NDArray[np.float64]
+    grid: npt.NDArray[np.int_]
+    fold: npt.NDArray[np.bool_]
+    segment: npt.NDArray[np.int_]
     status: int
     message: str
     nfev: int
 
 
-def _vertices(branch: Branch) -> tuple[np.ndarray, np.ndarray]:
+def _vertices(branch: Branch) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
     """Branch points with the refined folds inserted: x (K, n+1) and fold mask (K,)."""
     x = np.column_stack([branch.u, branch.lam])
     folds = np.column_stack([branch.fold_u, branch.fold_lam])
@@ -110,11 +127,20 @@ def describe_lam(message: str, describe: Callable[[float], str]) -> str:
     return _LAM_IN_MESSAGE.sub(lambda m: describe(float(m.group(1))), message)
 
 
+class _BranchOptions(TypedDict):
+    """The settings :func:`continue_on_grid` passes to both continuations."""
+
+    ds: float
+    ds_max: float
+    tol: float
+    stop: StopGuard | None
+
+
 def continue_on_grid(
-    fun,
-    u0: np.ndarray,
+    fun: VectorFun,
+    u0: Sequence[float] | npt.NDArray[np.float64],
     lam0: float,
-    grid: np.ndarray,
+    grid: npt.NDArray[np.float64],
     *,
     stop: StopGuard | None = None,
     stretch: float = 1.0,
@@ -134,7 +160,7 @@ def continue_on_grid(
     residual = fd_residual(lambda u, lam: fun(u, lam / stretch))
     bounds = (stretch * float(grid[0]), stretch * float(grid[-1]))
     start = stretch * lam0
-    opts = {"ds": ds, "ds_max": ds_max, "tol": tol, "stop": stop}
+    opts: _BranchOptions = {"ds": ds, "ds_max": ds_max, "tol": tol, "stop": stop}
     fwd = continue_branch(residual, u0, start, bounds, direction=1.0, **opts)
     if fwd.u.size == 0:
         empty = np.zeros(0, int)
@@ -161,7 +187,15 @@ def continue_on_grid(
     return _resample(fun, x, fold, grid, status, message, nfev)
 
 
-def _resample(fun, x, fold, lam_grid, status, message, nfev) -> GridBranch:
+def _resample(
+    fun: VectorFun,
+    x: npt.NDArray[np.float64],
+    fold: npt.NDArray[np.bool_],
+    lam_grid: npt.NDArray[np.float64],
+    status: int,
+    message: str,
+    nfev: int,
+) -> GridBranch:
     """Solutions at the grid values on each monotone piece of the vertex polyline ``x``."""
     n = x.shape[1] - 1
     cuts = np.concatenate([[0], np.flatnonzero(fold), [len(x) - 1]])
