@@ -33,8 +33,10 @@ import logging
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import cast
 
 import numpy as np
+import numpy.typing as npt
 import scipy.optimize
 
 from ..afc.result import AfcBranch
@@ -97,7 +99,7 @@ class HarmonicBalance:
         return self.system.bearing.radial_clearance
 
     @cached_property
-    def _operators(self) -> dict[str, np.ndarray]:
+    def _operators(self) -> dict[str, npt.NDArray[np.float64]]:
         mass, damping, stiffness = self.system.real_structure
         eye_p, d = np.eye(self.basis.size), self.basis.derivative
         n = self.n_coords
@@ -120,17 +122,19 @@ class HarmonicBalance:
             "gen": self.system.film_to_coordinates(np.eye(2)),  # T_g (2N, 2)
         }
 
-    def relative_coefficients(self, u: np.ndarray) -> np.ndarray:
+    def relative_coefficients(self, u: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """Fourier coefficients (P, 2) of journal minus sleeve [m] from ``u`` (..., P 2N)."""
         x = u.reshape(*u.shape[:-1], self.basis.size, self.n_coords)
         return self.system.bearing.radial_clearance * x @ self._operators["rel"].T
 
-    def max_eccentricity(self, u: np.ndarray) -> float:
+    def max_eccentricity(self, u: npt.NDArray[np.float64]) -> float:
         """Largest eccentricity ratio over the AFT samples of the orbit ``u``."""
         z = self.basis.synthesis @ self.relative_coefficients(u)
         return float(np.max(np.hypot(z[:, 0], z[:, 1]))) / self.system.bearing.radial_clearance
 
-    def _film(self, u: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _film(
+        self, u: npt.NDArray[np.float64], omega: float
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Film term by AFT: ``F_film`` (P 2N,) [N] and its Jacobians (P 2N, P 2N) [N/m]
         with respect to ``X`` through displacements (incl. velocity ``omega D X``) and the
         projected velocity Jacobian ``<dF/dq'>`` [N s/m] (Hill's ``J1``)."""
@@ -150,14 +154,16 @@ class HarmonicBalance:
         jac, jac_v = self._lift(j_disp), self._lift(j_v)
         return f_hat.ravel(), jac, jac_v
 
-    def _lift(self, j4: np.ndarray) -> np.ndarray:
+    def _lift(self, j4: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """Film Jacobian (q, i, j, p) in relative coordinates -> (P 2N, P 2N) in ``q``:
         ``T_g J T_r`` for every pair of harmonics."""
         ops = self._operators
         lifted = ops["gen"] @ j4.transpose(0, 3, 1, 2) @ ops["rel"]  # (q, p, 2N, 2N)
         return lifted.transpose(0, 2, 1, 3).reshape(self.size, self.size)
 
-    def residual(self, u: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def residual(
+        self, u: npt.NDArray[np.float64], omega: float
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """``R(u, omega)`` (P 2N,), ``dR/du`` (P 2N, P 2N), ``dR/domega`` (P 2N,) [s]; scaled."""
         ops = self._operators
         c = self.system.bearing.radial_clearance
@@ -171,8 +177,8 @@ class HarmonicBalance:
         return r * scale, (s - j_film) * (c * scale), dr_dw * scale
 
     def hill_matrices(
-        self, u: np.ndarray, omega: float
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        self, u: npt.NDArray[np.float64], omega: float
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Hill matrices ``(J0, J1, J2)`` of :mod:`rjcalc.hill` at the orbit ``u`` [N/m, N s/m,
         N s^2/m] (unscaled)."""
         ops = self._operators
@@ -181,11 +187,15 @@ class HarmonicBalance:
         j1 = 2.0 * omega * ops["d_mass"] + ops["damping"] - j_vel
         return s - j_film, j1, ops["mass"]
 
-    def floquet_exponents(self, u: np.ndarray, omega: float) -> np.ndarray:
+    def floquet_exponents(
+        self, u: npt.NDArray[np.float64], omega: float
+    ) -> npt.NDArray[np.complex128 | np.float64]:
         """Floquet exponents [1/s] of the orbit ``u`` at ``omega`` by Hill's method."""
         return floquet_exponents(*self.hill_matrices(u, omega), self.basis, self.n_coords)
 
-    def resized(self, basis: FourierBasis, u: np.ndarray) -> tuple[HarmonicBalance, np.ndarray]:
+    def resized(
+        self, basis: FourierBasis, u: npt.NDArray[np.float64]
+    ) -> tuple[HarmonicBalance, npt.NDArray[np.float64]]:
         """The same problem on ``basis`` and ``u`` carried over (truncated or zero-padded)."""
         other = HarmonicBalance(self.system, basis, self.reference_force)
         coeffs = u.reshape(self.basis.size, self.n_coords)
@@ -199,13 +209,13 @@ class HarmonicBalance:
 class NewtonResult:
     """One corrected point: ``u`` (P 2N,), converged flag, iterations, reason if not."""
 
-    u: np.ndarray
+    u: npt.NDArray[np.float64]
     converged: bool
     iterations: int
     message: str
 
 
-def newton(problem: HarmonicBalance, u0: np.ndarray, omega: float) -> NewtonResult:
+def newton(problem: HarmonicBalance, u0: npt.NDArray[np.float64], omega: float) -> NewtonResult:
     """Newton's method on ``R(u, omega) = 0`` at fixed speed, with the step halved while the
     trial orbit would pass ``film.ECCENTRICITY_LIMIT`` (the film is never evaluated there)."""
     u = u0.copy()
@@ -250,8 +260,8 @@ class HbmBranch(AfcBranch):
     coefficients (n, 2H+1, 2N) [m]: Fourier coefficients ``[c_0, a_1, b_1, ...]`` of ``q``.
     """
 
-    max_floquet_real: np.ndarray
-    coefficients: np.ndarray
+    max_floquet_real: npt.NDArray[np.float64]
+    coefficients: npt.NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -286,18 +296,18 @@ class HbmAfc:
 
 @dataclass(frozen=True)
 class _Sweep:
-    speeds: np.ndarray  # (n,) rad/s, in arclength order
-    u: np.ndarray  # (n, P 2N)
-    folds: np.ndarray  # indices k: a fold lies between points k and k + 1
-    fold_speeds: np.ndarray  # refined fold speeds [rad/s]
+    speeds: npt.NDArray[np.float64]  # (n,) rad/s, in arclength order
+    u: npt.NDArray[np.float64]  # (n, P 2N)
+    folds: npt.NDArray[np.int_]  # indices k: a fold lies between points k and k + 1
+    fold_speeds: npt.NDArray[np.float64]  # refined fold speeds [rad/s]
     status: int
     message: str
 
 
 def _segment(
     problem: HarmonicBalance,
-    u0: np.ndarray,
-    speeds: np.ndarray,
+    u0: npt.NDArray[np.float64],
+    speeds: npt.NDArray[np.float64],
     start: float,
     du: float,
     direction: float = 1.0,
@@ -310,11 +320,13 @@ def _segment(
     that point is dropped (never accepted beyond the limit)."""
     dw = float(np.min(np.diff(speeds)))
 
-    def residual(v: np.ndarray, lam: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def residual(
+        v: npt.NDArray[np.float64], lam: float
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         r, jac, dr_dw = problem.residual(du * v, dw * lam)
         return r, du * jac, dw * dr_dw
 
-    def near_contact(v: np.ndarray, lam: float) -> str | None:
+    def near_contact(v: npt.NDArray[np.float64], lam: float) -> str | None:
         if problem.max_eccentricity(du * v) >= ECCENTRICITY_LIMIT:
             return f"near contact: the orbit reaches eps = {ECCENTRICITY_LIMIT}"
         return None
@@ -339,7 +351,9 @@ def _segment(
     return _Sweep(lam, u, folds, dw * branch.fold_lam[: folds.size], branch.status, message)
 
 
-def _continue(problem: HarmonicBalance, speeds: np.ndarray, u_first: np.ndarray) -> _Sweep:
+def _continue(
+    problem: HarmonicBalance, speeds: npt.NDArray[np.float64], u_first: npt.NDArray[np.float64]
+) -> _Sweep:
     """The orbit from ``speeds[0]`` to ``speeds[-1]`` by :func:`_segment`; a run that spends its
     step budget (a long path in the coefficients, e.g. a disk at a lightly damped critical
     speed, many clearances) is resumed from its last point with ``CONTINUATION_U_GROWTH``
@@ -348,7 +362,8 @@ def _continue(problem: HarmonicBalance, speeds: np.ndarray, u_first: np.ndarray)
     if not first.converged:
         message = f"no orbit at the first speed: {first.message}"
         empty = np.zeros(0)
-        return _Sweep(empty, np.zeros((0, u_first.size)), empty, empty, -1, message)
+        no_folds = cast("npt.NDArray[np.int_]", empty)  # cast: no index in it, its dtype is moot
+        return _Sweep(empty, np.zeros((0, u_first.size)), no_folds, empty, -1, message)
     du = CONTINUATION_U_STEP
     part = _segment(problem, first.u, speeds, float(speeds[0]), du)
     parts = [part]
@@ -370,7 +385,7 @@ def _continue(problem: HarmonicBalance, speeds: np.ndarray, u_first: np.ndarray)
     )
 
 
-def _check_points(problem: HarmonicBalance, sweep: _Sweep) -> np.ndarray:
+def _check_points(problem: HarmonicBalance, sweep: _Sweep) -> npt.NDArray[np.int_]:
     """Indices of the truncation check: ``CHECK_POINTS`` evenly spread, plus the largest rotor
     amplitude and the largest eccentricity."""
     coeffs = sweep.u.reshape(-1, problem.basis.size, problem.n_coords)
@@ -381,8 +396,8 @@ def _check_points(problem: HarmonicBalance, sweep: _Sweep) -> np.ndarray:
 
 
 def _doubling_change(
-    problem: HarmonicBalance, speeds: np.ndarray, u: np.ndarray
-) -> tuple[float, HarmonicBalance, np.ndarray | None]:
+    problem: HarmonicBalance, speeds: npt.NDArray[np.float64], u: npt.NDArray[np.float64]
+) -> tuple[float, HarmonicBalance, npt.NDArray[np.float64] | None]:
     """Largest relative change of the amplitudes and eccentricity of the orbits ``u`` (m, P 2N)
     at ``speeds`` (m,) when ``H`` and the samples are doubled. Returns it (``inf`` if a doubled
     orbit is not found), the doubled problem and its orbits (m, P' 2N) (None then)."""
@@ -425,13 +440,15 @@ def _adapted_harmonics(problem: HarmonicBalance, sweep: _Sweep) -> int:
     return problem.basis.harmonics
 
 
-def _critical_exponent(problem: HarmonicBalance, u: np.ndarray, omega: float) -> complex:
+def _critical_exponent(
+    problem: HarmonicBalance, u: npt.NDArray[np.float64], omega: float
+) -> complex:
     """The Floquet exponent of largest real part [1/s]."""
     exponents = problem.floquet_exponents(u, omega)
     return complex(exponents[np.argmax(exponents.real)])
 
 
-def _growth_rates(problem: HarmonicBalance, sweep: _Sweep) -> np.ndarray:
+def _growth_rates(problem: HarmonicBalance, sweep: _Sweep) -> npt.NDArray[np.float64]:
     """Largest real part of the Floquet exponents at every point, (n,) [1/s].
 
     Hill's matrix grows as ``H^2`` and its eigenproblem as ``H^3``, so with ``H`` above
@@ -458,14 +475,14 @@ def _growth_rates(problem: HarmonicBalance, sweep: _Sweep) -> np.ndarray:
 
 
 def _refine_event(
-    problem: HarmonicBalance, sweep: _Sweep, k: int, real_parts: np.ndarray
+    problem: HarmonicBalance, sweep: _Sweep, k: int, real_parts: npt.NDArray[np.float64]
 ) -> HbmEvent | None:
     """Root of the critical exponent's real part between points ``k`` and ``k + 1`` (Brent);
     orbits in between by Newton from the linear interpolation of the two neighbours."""
     w0, w1 = float(sweep.speeds[k]), float(sweep.speeds[k + 1])
     u0, u1 = sweep.u[k], sweep.u[k + 1]
 
-    def orbit(omega: float) -> np.ndarray:
+    def orbit(omega: float) -> npt.NDArray[np.float64]:
         s = (omega - w0) / (w1 - w0)
         result = newton(problem, (1.0 - s) * u0 + s * u1, omega)
         if not result.converged:
@@ -525,7 +542,7 @@ def _branch(problem: HarmonicBalance, sweep: _Sweep) -> tuple[HbmBranch, list[Hb
 
 def hbm_afc(
     system: System,
-    speeds: np.ndarray,
+    speeds: npt.NDArray[np.float64],
     *,
     harmonics: int | None = None,
     samples: int | None = None,

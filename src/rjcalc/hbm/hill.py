@@ -23,7 +23,10 @@ The orbit is asymptotically stable when every kept exponent has a negative real 
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
+import numpy.typing as npt
 
 from .aft import FourierBasis
 
@@ -33,8 +36,8 @@ CENTROID_WINDOW = 0.55
 
 
 def hill_eigenvalues(
-    j0: np.ndarray, j1: np.ndarray, j2: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+    j0: npt.NDArray[np.float64], j1: npt.NDArray[np.float64], j2: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.complex128 | np.float64], npt.NDArray[np.complex128]]:
     """All finite eigenvalues ``lambda`` (2 n_m + n_l,) and the displacement parts of their
     eigenvectors (n, 2 n_m + n_l) of ``(J0 + lambda J1 + lambda^2 J2) p = 0``, matrices (n, n).
 
@@ -68,6 +71,8 @@ def hill_eigenvalues(
     a[2 * n_m :, :n_m] = -g0[:, m]
     a[2 * n_m :, n_m : 2 * n_m] = -g1
     a[2 * n_m :, 2 * n_m :] = -g0[:, ll]
+    # eig gives a real array when every eigenvalue is real, else complex
+    values: npt.NDArray[np.complex128 | np.float64]
     values, vectors = np.linalg.eig(a)
     disp = np.zeros((n, values.size), dtype=complex)
     disp[m] = vectors[:n_m]
@@ -75,7 +80,9 @@ def hill_eigenvalues(
     return values, disp
 
 
-def spectral_centroid(vectors: np.ndarray, basis: FourierBasis, n_coords: int) -> np.ndarray:
+def spectral_centroid(
+    vectors: npt.NDArray[np.complex128], basis: FourierBasis, n_coords: int
+) -> npt.NDArray[np.float64]:
     """Mean harmonic order of each eigenvector in complex-exponential form, (m,).
 
     ``vectors`` (P n_coords, m) in the harmonic-major order of the orbit's coefficients. With
@@ -88,12 +95,18 @@ def spectral_centroid(vectors: np.ndarray, basis: FourierBasis, n_coords: int) -
     w_minus = np.sum(np.abs(a + 1j * b) ** 2, axis=1) / 4.0
     k = np.arange(1, basis.harmonics + 1)[:, None]
     total = np.sum(np.abs(p[0]) ** 2, axis=0) + np.sum(w_plus + w_minus, axis=0)
-    return np.sum(k * (w_plus - w_minus), axis=0) / total
+    return cast(
+        "npt.NDArray[np.float64]", np.sum(k * (w_plus - w_minus), axis=0) / total
+    )  # sum(axis) is Any
 
 
 def floquet_exponents(
-    j0: np.ndarray, j1: np.ndarray, j2: np.ndarray, basis: FourierBasis, n_coords: int
-) -> np.ndarray:
+    j0: npt.NDArray[np.float64],
+    j1: npt.NDArray[np.float64],
+    j2: npt.NDArray[np.float64],
+    basis: FourierBasis,
+    n_coords: int,
+) -> npt.NDArray[np.complex128 | np.float64]:
     """The Floquet exponents [1/s] of a periodic orbit, sorted out of Hill's eigenvalues.
 
     ``j0, j1, j2`` (P n_coords, P n_coords): the Hill matrices of the module docstring (any
