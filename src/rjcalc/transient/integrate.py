@@ -43,6 +43,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy import optimize
 
 from ..errors import ContactError, ConvergenceError, InputError
@@ -104,11 +105,11 @@ class TransientResult:
     """
 
     speed: float
-    t: np.ndarray
-    rotor_xy: np.ndarray
-    journal_xy: np.ndarray
-    support_xy: np.ndarray | None
-    eccentricity_ratio: np.ndarray
+    t: npt.NDArray[np.float64]
+    rotor_xy: npt.NDArray[np.float64]
+    journal_xy: npt.NDArray[np.float64]
+    support_xy: npt.NDArray[np.float64] | None
+    eccentricity_ratio: npt.NDArray[np.float64]
     rotor_amplitude: float
     journal_amplitude: float
     support_amplitude: float
@@ -120,7 +121,7 @@ class TransientResult:
     nonsynchronous_fraction: float
     steady_change: float
     regime: str
-    final_state: np.ndarray
+    final_state: npt.NDArray[np.float64]
     final_time: float
     status: int
     message: str
@@ -135,7 +136,7 @@ class TransientResult:
         return self.status >= 0
 
     @property
-    def steady(self) -> np.ndarray:
+    def steady(self) -> npt.NDArray[np.bool_]:
         """Boolean mask (n,) of the samples in the steady window."""
         return self.t >= self.steady_start
 
@@ -148,8 +149,8 @@ class Record:
     """What a run produced: samples ``y`` (n_state, n) at ``t`` (n,), the first ``n_uniform``
     of them on the uniform grid, and how it ended."""
 
-    t: np.ndarray
-    y: np.ndarray
+    t: npt.NDArray[np.float64]
+    y: npt.NDArray[np.float64]
     n_uniform: int
     status: int
     message: str
@@ -157,8 +158,14 @@ class Record:
 
 
 def check_options(
-    revolutions, steady_revolutions, samples_per_revolution, method, rtol, atol, max_step
-):
+    revolutions: int,
+    steady_revolutions: int | None,
+    samples_per_revolution: int,
+    method: str,
+    rtol: float,
+    atol: float,
+    max_step: float | None,
+) -> None:
     if method not in METHODS:
         raise InputError("method", f"must be one of {tuple(METHODS)}, got {method!r}")
     if not (isinstance(revolutions, int) and revolutions >= 1):
@@ -176,8 +183,8 @@ def check_options(
 
 def integrate_steps(
     eq: Equations,
-    y0: np.ndarray,
-    grid: np.ndarray,
+    y0: npt.NDArray[np.float64],
+    grid: npt.NDArray[np.float64],
     period: float,
     method: str,
     solver_options: dict[str, Any],
@@ -235,7 +242,7 @@ def integrate_steps(
     return Record(grid[:filled], samples[:, :filled], filled, 0, "end of the run reached", nsteps)
 
 
-def starting_state(eq: Equations, initial_state: np.ndarray | None) -> np.ndarray:
+def starting_state(eq: Equations, initial_state: npt.ArrayLike | None) -> npt.NDArray[np.float64]:
     """Validated ``[q, q']`` (4N,) -> solver state ``y`` (n_state,)."""
     system = eq.system
     if initial_state is None:
@@ -280,7 +287,7 @@ def simulate(
     *,
     revolutions: int = 200,
     steady_revolutions: int | None = None,
-    initial_state: np.ndarray | None = None,
+    initial_state: npt.ArrayLike | None = None,
     start_time: float = 0.0,
     rtol: float = 1e-6,
     atol: float = 1e-8,
@@ -343,7 +350,7 @@ def _summarise(
     record: Record,
     samples_per_revolution: int,
     steady_revolutions: int,
-    final: np.ndarray | None = None,
+    final: npt.NDArray[np.float64] | None = None,
     final_time: float | None = None,
 ) -> TransientResult:
     """Series, steady-window amplitudes, spectrum and regime of a run (see TransientResult)."""
@@ -356,10 +363,11 @@ def _summarise(
     steady = slice(uniform_start, None)  # with the stopping point of a near-contact run
     uniform = slice(uniform_start, record.n_uniform)
 
-    def body(k: int | None) -> np.ndarray | None:
+    def body(k: int | None) -> npt.NDArray[np.float64] | None:
         return None if k is None else y[2 * k : 2 * k + 2]
 
     rotor, journal, support = body(lay.disk), body(lay.journal), body(lay.support)
+    assert rotor is not None and journal is not None  # disk and journal are ints: never None
     eps = eq.eccentricity(y)
     dt = 2.0 * math.pi / (omega * samples_per_revolution)
     spectrum = orbit_spectrum(rotor[0, uniform] + 1j * rotor[1, uniform], dt)

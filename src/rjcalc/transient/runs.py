@@ -6,9 +6,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from ..model import System
@@ -40,17 +41,17 @@ class SteppedRun:
     total.
     """
 
-    speed: np.ndarray
-    rotor_amplitude: np.ndarray
-    journal_amplitude: np.ndarray
-    support_amplitude: np.ndarray
-    max_eccentricity_ratio: np.ndarray
-    dominant_frequency_ratio: np.ndarray
-    whirl_frequency_ratio: np.ndarray
-    subsynchronous_fraction: np.ndarray
-    steady_change: np.ndarray
-    regime: np.ndarray
-    status: np.ndarray
+    speed: npt.NDArray[np.float64]
+    rotor_amplitude: npt.NDArray[np.float64]
+    journal_amplitude: npt.NDArray[np.float64]
+    support_amplitude: npt.NDArray[np.float64]
+    max_eccentricity_ratio: npt.NDArray[np.float64]
+    dominant_frequency_ratio: npt.NDArray[np.float64]
+    whirl_frequency_ratio: npt.NDArray[np.float64]
+    subsynchronous_fraction: npt.NDArray[np.float64]
+    steady_change: npt.NDArray[np.float64]
+    regime: npt.NDArray[np.str_]
+    status: npt.NDArray[np.int_]
     direction: str
     nfev: int
 
@@ -69,10 +70,10 @@ _SWEEP_FIELDS = (
 
 def stepped_run(
     system: System,
-    speeds: np.ndarray,
+    speeds: npt.ArrayLike,
     *,
     direction: str = "up",
-    initial_state: np.ndarray | None = None,
+    initial_state: npt.ArrayLike | None = None,
     **options: Any,
 ) -> SteppedRun:
     """Run-up (``"up"``: ascending speeds) or run-down (``"down"``) through ``speeds`` (n,)
@@ -129,18 +130,18 @@ class RampResult:
     ``status`` 0 end reached, 1 stopped near contact, -1 solver failure; ``message``; counters.
     """
 
-    t: np.ndarray
-    speed: np.ndarray
-    rotor_xy: np.ndarray
-    journal_xy: np.ndarray
-    support_xy: np.ndarray | None
-    eccentricity_ratio: np.ndarray
-    revolution_speed: np.ndarray
-    rotor_amplitude: np.ndarray
-    journal_amplitude: np.ndarray
-    support_amplitude: np.ndarray
-    max_eccentricity_ratio: np.ndarray
-    final_state: np.ndarray
+    t: npt.NDArray[np.float64]
+    speed: npt.NDArray[np.float64]
+    rotor_xy: npt.NDArray[np.float64]
+    journal_xy: npt.NDArray[np.float64]
+    support_xy: npt.NDArray[np.float64] | None
+    eccentricity_ratio: npt.NDArray[np.float64]
+    revolution_speed: npt.NDArray[np.float64]
+    rotor_amplitude: npt.NDArray[np.float64]
+    journal_amplitude: npt.NDArray[np.float64]
+    support_amplitude: npt.NDArray[np.float64]
+    max_eccentricity_ratio: npt.NDArray[np.float64]
+    final_state: npt.NDArray[np.float64]
     status: int
     message: str
     nfev: int
@@ -154,7 +155,7 @@ def ramp(
     stop_speed: float,
     revolutions: int,
     *,
-    initial_state: np.ndarray | None = None,
+    initial_state: npt.ArrayLike | None = None,
     rtol: float = 1e-6,
     atol: float = 1e-8,
     method: str = "BDF",
@@ -204,7 +205,7 @@ def _summarise_ramp(eq: Equations, record: Record, samples_per_revolution: int) 
     complete = (record.n_uniform - 1) // spr  # revolutions with all their samples
     members = [np.arange(k * spr, (k + 1) * spr) for k in range(complete)]
 
-    def per_revolution(xy: np.ndarray | None) -> np.ndarray:
+    def per_revolution(xy: npt.NDArray[np.float64] | None) -> npt.NDArray[np.float64]:
         if xy is None:
             return np.zeros(len(members))
         return np.array([orbit_amplitude(xy[:, idx]) for idx in members])
@@ -213,8 +214,9 @@ def _summarise_ramp(eq: Equations, record: Record, samples_per_revolution: int) 
     return RampResult(
         t=t,
         speed=eq.omega + eq.acceleration * t,
-        rotor_xy=bodies["rotor"],
-        journal_xy=bodies["journal"],
+        # cast: the disk and the journal always exist (Layout.disk, .journal are ints)
+        rotor_xy=cast("npt.NDArray[np.float64]", bodies["rotor"]),
+        journal_xy=cast("npt.NDArray[np.float64]", bodies["journal"]),
         support_xy=bodies["support"],
         eccentricity_ratio=eps,
         revolution_speed=np.array([np.mean(eq.omega + eq.acceleration * t[i]) for i in members]),

@@ -26,6 +26,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 #: Bins of the periodic Hann main lobe on each side of a tone lying on a bin.
 HANN_HALF_LOBE_BINS = 1
@@ -41,19 +42,19 @@ class Spectrum:
     spectral energy ``sum_k |X_k|^2`` of a unit tone wherever it falls (Parseval).
     """
 
-    frequency: np.ndarray
-    amplitude: np.ndarray
+    frequency: npt.NDArray[np.float64]
+    amplitude: npt.NDArray[np.float64]
     resolution: float
     energy_gain: float
 
-    def tone_amplitude(self, mask: np.ndarray) -> float:
+    def tone_amplitude(self, mask: npt.NDArray[np.bool_]) -> float:
         """Amplitude [m] of the single tone with the energy of the bins of ``mask`` (n,):
         ``sqrt(sum |X_k|^2 / energy_gain)``, the rms content of a band as one tone."""
         if self.energy_gain == 0.0:
             return 0.0
         return float(np.sqrt(np.sum(self.amplitude[mask] ** 2) / self.energy_gain))
 
-    def energy_share(self, mask: np.ndarray) -> float:
+    def energy_share(self, mask: npt.NDArray[np.bool_]) -> float:
         """Share of the spectral energy ``sum |X_k|^2`` in the bins selected by ``mask`` (n,).
 
         0 for an empty or all-zero spectrum.
@@ -62,7 +63,7 @@ class Spectrum:
         total = float(np.sum(energy))
         return float(np.sum(energy[mask])) / total if total > 0.0 else 0.0
 
-    def peak(self, mask: np.ndarray | None = None) -> tuple[float, float]:
+    def peak(self, mask: npt.NDArray[np.bool_] | None = None) -> tuple[float, float]:
         """Frequency [rad/s] and amplitude [m] of the largest peak among the bins of ``mask``.
 
         Refined between bins by Grandke's Hann interpolation: with ``X_k`` the largest bin and
@@ -85,7 +86,7 @@ class Spectrum:
         return float(frequency), float(self.amplitude[k] / gain)
 
 
-def orbit_spectrum(z: np.ndarray, dt: float) -> Spectrum:
+def orbit_spectrum(z: npt.ArrayLike, dt: float) -> Spectrum:
     """Hann-windowed two-sided spectrum of a complex orbit ``z`` (n,) sampled every ``dt`` [s].
 
     ``X_k = sum_n (z_n - mean z) w_n e^{-2 pi i k n / N} / sum_n w_n``; frequencies
@@ -107,7 +108,9 @@ def orbit_spectrum(z: np.ndarray, dt: float) -> Spectrum:
     )
 
 
-def harmonic_mask(spectrum: Spectrum, fundamental: float, half_width: float) -> np.ndarray:
+def harmonic_mask(
+    spectrum: Spectrum, fundamental: float, half_width: float
+) -> npt.NDArray[np.bool_]:
     """Bins (n,) within ``half_width`` [rad/s] of a multiple ``k * fundamental``, k any integer.
 
     The width is at least the Hann main lobe (``HANN_HALF_LOBE_BINS`` bins) so that a tone on a
@@ -118,7 +121,7 @@ def harmonic_mask(spectrum: Spectrum, fundamental: float, half_width: float) -> 
     return np.abs(spectrum.frequency - order * fundamental) <= width * (1.0 + 1e-9)
 
 
-def nonperiodic_trend(xy: np.ndarray, samples_per_revolution: int) -> float:
+def nonperiodic_trend(xy: npt.NDArray[np.float64], samples_per_revolution: int) -> float:
     """Growth of the non-synchronous motion over an orbit (2, n) sampled uniformly in spin.
 
     ``d(t) = z(t) - z(t - T)`` (T the spin period) removes every spin-periodic component, any
@@ -135,7 +138,7 @@ def nonperiodic_trend(xy: np.ndarray, samples_per_revolution: int) -> float:
     return float(second / first) if first > 0.0 else 1.0
 
 
-def orbit_amplitude(xy: np.ndarray) -> float:
+def orbit_amplitude(xy: npt.NDArray[np.float64]) -> float:
     """``max |z - mean z|`` [m] of an orbit (2, n), the maximum refined by a parabola through
     the three samples around it (error O(h^4) instead of O(h^2) for a smooth orbit)."""
     if xy.shape[1] < 3:
@@ -150,7 +153,7 @@ def orbit_amplitude(xy: np.ndarray) -> float:
     return float(math.sqrt(peak))
 
 
-def orbit_change(xy: np.ndarray, samples_per_revolution: int) -> float:
+def orbit_change(xy: npt.NDArray[np.float64], samples_per_revolution: int) -> float:
     """How far an orbit (2, n) sampled uniformly in spin is from steady: the larger change,
     between its first and its last ``R // 2`` whole revolutions (R revolutions in the window),
     of its amplitude (:func:`orbit_amplitude`) and of its centre ``mean z``, over the amplitude
