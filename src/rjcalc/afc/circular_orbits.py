@@ -33,11 +33,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cache, cached_property
+from typing import Any, cast
 
 import numpy as np
+import numpy.typing as npt
 from scipy.interpolate import BSpline, make_interp_spline
 
-from ..continuation.grid import GridBranch, continue_on_grid
+from ..continuation.grid import GridBranch, GridOptions, VectorFun, continue_on_grid
 from ..errors import InputError
 from ..film.forces import (
     ECCENTRICITY_LIMIT,
@@ -58,10 +60,12 @@ HOPF_SUBDIVISIONS = 17  # sub-grid points per refinement round of a Hopf bracket
 HOPF_ROUNDS = 3  # bracket / 16^3: ~1e-7 of a grid step before the final interpolation
 #: continuation settings (scaled unknowns, stretched speed): >= 30 vertices over the range;
 #: the vertices only seed the resampling Newton (1e-12) and the fold refinement
-CONTINUATION = {"stretch": SPEED_STRETCH, "ds": 0.05, "ds_max": 1.0, "tol": 1e-9}
+CONTINUATION: GridOptions = {"stretch": SPEED_STRETCH, "ds": 0.05, "ds_max": 1.0, "tol": 1e-9}
 
 
-def _unit_film_ratio(bearing: Bearing, viscosity: float, eps, sign: float) -> np.ndarray:
+def _unit_film_ratio(
+    bearing: Bearing, viscosity: float, eps: npt.NDArray[np.float64], sign: float
+) -> npt.NDArray[np.complex128]:
     """``(F_r + i F_t)/(eps k C)`` (P,) at ``w = sign * omega`` and ``eps' = 0``, with
     ``k = force_scale omega / C``: dimensionless and the same for every bearing of a film model
     (the force is ``force_scale`` times a function of ``eps`` times the rates)."""
@@ -69,7 +73,10 @@ def _unit_film_ratio(bearing: Bearing, viscosity: float, eps, sign: float) -> np
     k = force_scale(bearing, viscosity) * omega / bearing.radial_clearance
     eps = np.maximum(np.asarray(eps, float), _TINY_EPS)
     f_r, f_t = film_force_polar(bearing, viscosity, eps, 0.0, 0.0, sign * omega)
-    return (f_r + 1j * f_t) / (eps * k * bearing.radial_clearance)
+    # cast: film_force_polar (film/forces.py) is not annotated yet
+    return cast(
+        "npt.NDArray[np.complex128]", (f_r + 1j * f_t) / (eps * k * bearing.radial_clearance)
+    )
 
 
 @cache
@@ -86,7 +93,7 @@ def film_tables(film_model: str) -> dict[float, BSpline] | None:
     bearing = Bearing(diameter=1.0, length=1.0, radial_clearance=0.01, film_model=film_model)
     t = np.linspace(0.0, math.atanh(TABLE_ECCENTRICITY), TABLE_NODES)
     mid = 0.5 * (t[1:] + t[:-1])
-    tables = {}
+    tables: dict[float, BSpline] = {}
     for sign in (1.0, -1.0):
         vals = _unit_film_ratio(bearing, 1.0, np.tanh(t), sign)
         spline = make_interp_spline(t, np.column_stack([vals.real, vals.imag]), k=5)
@@ -108,7 +115,7 @@ def check_vertical(system: System) -> None:
         )
 
 
-def _adjugate(a: np.ndarray) -> np.ndarray:
+def _adjugate(a: npt.NDArray[np.complex128]) -> npt.NDArray[np.complex128]:
     """Adjugate of a stack of square matrices (P, N, N): ``adj(A)_ji = (-1)^(i+j) M_ij``."""
     n = a.shape[-1]
     if n == 1:
@@ -134,11 +141,11 @@ class Scaled:
     system: System
     omega_ref: float
     k_ref: float
-    mass: np.ndarray
-    damping: np.ndarray
-    stiffness: np.ndarray
-    b: np.ndarray
-    disk: np.ndarray
+    mass: npt.NDArray[np.float64]
+    damping: npt.NDArray[np.float64]
+    stiffness: npt.NDArray[np.float64]
+    b: npt.NDArray[np.float64]
+    disk: npt.NDArray[np.float64]
     forcing: float
 
     @classmethod
@@ -166,13 +173,13 @@ class Scaled:
             forcing,
         )
 
-    def dynamic_stiffness(self, nu: np.ndarray) -> np.ndarray:
+    def dynamic_stiffness(self, nu: npt.ArrayLike) -> npt.NDArray[np.complex128]:
         """Scaled ``A(nu) = -nu^2 M + i nu C + K``, (P, N, N) for frequencies ``nu`` (P,)."""
         nu = np.asarray(nu)[:, None, None]
         return -(nu**2) * self.mass + 1j * nu * self.damping + self.stiffness
 
     @cached_property
-    def _transfer_coefficients(self) -> np.ndarray:
+    def _transfer_coefficients(self) -> npt.NDArray[np.complex128]:
         """Power-series coefficients (3, 2N+1) of ``det A``, ``b^T adj A b``, ``b^T adj A e_d``.
 
         All three are polynomials in ``nu`` of degree <= 2N; sampling them at the 2N+1 roots
@@ -182,9 +189,13 @@ class Scaled:
         a = self.dynamic_stiffness(nodes)
         adj = _adjugate(a)
         values = np.stack([np.linalg.det(a), self.b @ adj @ self.b, self.b @ adj @ self.disk])
-        return np.fft.fft(values, axis=1) / values.shape[1]
+        return cast(
+            "npt.NDArray[np.complex128]", np.fft.fft(values, axis=1) / values.shape[1]
+        )  # fft is typed Any
 
-    def transfer(self, nu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def transfer(
+        self, nu: npt.ArrayLike
+    ) -> tuple[npt.NDArray[np.complex128], npt.NDArray[np.complex128], npt.NDArray[np.complex128]]:
         """``(det A, b^T adj A b, b^T adj A e_d)`` at scaled frequencies ``nu`` (P,), each (P,)."""
         nu = np.asarray(nu, float)
         coef = self._transfer_coefficients
@@ -193,7 +204,9 @@ class Scaled:
             vals = vals * nu + coef[:, k : k + 1]
         return vals[0], vals[1], vals[2]
 
-    def unit_film_ratio(self, eps: np.ndarray, sign: float) -> np.ndarray:
+    def unit_film_ratio(
+        self, eps: npt.NDArray[np.float64], sign: float
+    ) -> npt.NDArray[np.complex128]:
         """Scaled ``phi_f`` (P,) at ``w = sign * omega_ref`` (``eps' = 0``), from the film."""
         return _unit_film_ratio(self.system.bearing, self.system.viscosity, eps, sign)
 
@@ -201,7 +214,9 @@ class Scaled:
     def _film_tables(self) -> dict[float, BSpline] | None:
         return film_tables(self.system.bearing.film_model)
 
-    def film_ratio(self, eps, frame, spin) -> np.ndarray:
+    def film_ratio(
+        self, eps: npt.ArrayLike, frame: npt.ArrayLike, spin: npt.ArrayLike
+    ) -> npt.NDArray[np.complex128]:
         """Scaled ``phi_f = (F_r + i F_t)/(eps k_ref C)`` on a circular orbit, (P,) complex.
 
         eps (P,); frame: whirl rate ``phi' = Omega``, spin ``omega``, both scaled by
@@ -231,7 +246,13 @@ class Scaled:
             ratio[pick] = unit
         return np.where(outside, np.nan, np.abs(w) * ratio)
 
-    def orbit(self, x: np.ndarray, nu: np.ndarray, phi: np.ndarray, forced: bool) -> np.ndarray:
+    def orbit(
+        self,
+        x: npt.NDArray[np.complex128],
+        nu: npt.NDArray[np.float64],
+        phi: npt.NDArray[np.complex128],
+        forced: bool,
+    ) -> npt.NDArray[np.complex128]:
         """Complex amplitudes ``Z/C`` (P, N) of all coordinates for relative displacement
         ``x = Z_r/C`` (P,) at frequency ``nu`` (P,), film ratio ``phi`` (P,): the solution of
         ``A Z/C = n phi x b + [forcing nu^2 e_d]`` (via the adjugate, regular at resonances of
@@ -240,7 +261,11 @@ class Scaled:
         rhs = self.system.n_bearings * (phi * x)[:, None] * self.b
         if forced:
             rhs = rhs + (self.forcing * np.asarray(nu) ** 2)[:, None] * self.disk
-        return np.einsum("pij,pj->pi", _adjugate(a), rhs) / np.linalg.det(a)[:, None]
+        # cast: einsum is typed Any
+        return cast(
+            "npt.NDArray[np.complex128]",
+            np.einsum("pij,pj->pi", _adjugate(a), rhs) / np.linalg.det(a)[:, None],
+        )
 
 
 # --- curves: continued branches with their eccentricity ------------------------------------------
@@ -251,18 +276,18 @@ class Curve:
     """A continued branch resampled on the user's speeds (:class:`GridBranch` fields, ``nu``
     for its scaled speeds) with the eccentricity ratio ``eps`` (P,) of each point."""
 
-    u: np.ndarray
-    eps: np.ndarray
-    nu: np.ndarray
-    grid: np.ndarray
-    fold: np.ndarray
-    segment: np.ndarray
+    u: npt.NDArray[np.float64]
+    eps: npt.NDArray[np.float64]
+    nu: npt.NDArray[np.float64]
+    grid: npt.NDArray[np.int_]
+    fold: npt.NDArray[np.bool_]
+    segment: npt.NDArray[np.int_]
     status: int
     message: str
     nfev: int
 
 
-def _curve(branch: GridBranch, eps: np.ndarray) -> Curve:
+def _curve(branch: GridBranch, eps: npt.NDArray[np.float64]) -> Curve:
     """A :class:`Curve`; a continuation that stalls close to the wall counts as near contact."""
     status, message = branch.status, branch.message
     if status < 0 and eps.size and np.max(eps) >= NEAR_CONTACT_ECCENTRICITY:
@@ -285,7 +310,7 @@ def _curve(branch: GridBranch, eps: np.ndarray) -> Curve:
 MAX_SYNC_CURVES = 4  # start a new curve from at most this many uncovered roots (isolas)
 
 
-def synchronous_residual(sc: Scaled):
+def synchronous_residual(sc: Scaled) -> VectorFun:
     """``G = eps^2 |det A - n P phi_f|^2 - |Q|^2 (f nu^2)^2`` (the module docstring's equation,
     squared), vectorised: ``fun(u (P, 1), nu (P,)) -> (P, 1)`` with ``u = log(eps)``.
 
@@ -297,7 +322,7 @@ def synchronous_residual(sc: Scaled):
     """
     n = sc.system.n_bearings
 
-    def fun(u: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    def fun(u: npt.NDArray[np.float64], nu: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         eps = np.exp(np.minimum(u[:, 0], 0.0))  # eps <= 1: no overflow on a wild Newton trial
         det, p, q = sc.transfer(nu)
         x = det - n * p * sc.film_ratio(eps, nu, nu)
@@ -307,14 +332,18 @@ def synchronous_residual(sc: Scaled):
     return fun
 
 
-def synchronous_phase(sc: Scaled, eps: np.ndarray, nu: np.ndarray):
+def synchronous_phase(
+    sc: Scaled, eps: npt.NDArray[np.float64], nu: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.complex128], npt.NDArray[np.complex128]]:
     """``x = Z_r/C = Q f nu^2/(det A - n P phi_f)`` (P,) and ``phi_f`` (P,) on the solutions."""
     det, p, q = sc.transfer(nu)
     phi = sc.film_ratio(eps, nu, nu)
     return q * sc.forcing * nu**2 / (det - sc.system.n_bearings * p * phi), phi
 
 
-def scan_roots(sc: Scaled, nu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def scan_roots(
+    sc: Scaled, nu: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
     """All roots ``eps`` of ``G(., nu)`` at each speed, from sign changes on :data:`SCAN_EPS`
     (linear interpolation: a brute-force reference, 2–3 digits). Uses ``phi_f(eps, nu) = nu
     phi_f(eps, 1)`` (the circular-orbit force is positively homogeneous of degree 1 in the
@@ -333,7 +362,7 @@ def scan_roots(sc: Scaled, nu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return i, SCAN_EPS[j] + frac[i, j] * (SCAN_EPS[j + 1] - SCAN_EPS[j])
 
 
-def synchronous_curves(sc: Scaled, nu_grid: np.ndarray) -> list[Curve]:
+def synchronous_curves(sc: Scaled, nu_grid: npt.NDArray[np.float64]) -> list[Curve]:
     """The synchronous branches over ``nu_grid`` (P,): continued from the smallest root at
     the lowest speed that has one, then from any root of the scan that no curve covers
     (isolas). Empty if the orbit lies beyond the eccentricity limit at every speed."""
@@ -369,12 +398,20 @@ def _distinct(curves: list[Curve]) -> list[Curve]:
     return keep
 
 
-def _lies_on(grid: np.ndarray, eps: np.ndarray, other: Curve, rtol: float = 1e-6) -> bool:
+def _lies_on(
+    grid: npt.NDArray[np.int_], eps: npt.NDArray[np.float64], other: Curve, rtol: float = 1e-6
+) -> bool:
     """All points (grid index, eps) are points of ``other`` (same speed, eps within rtol)."""
     return bool(np.all(_matched(grid, eps, other.grid, other.eps, rtol * eps)))
 
 
-def _matched(idx, eps, ref_idx, ref_eps, tol) -> np.ndarray:
+def _matched(
+    idx: npt.NDArray[np.integer[Any]],
+    eps: npt.NDArray[np.float64],
+    ref_idx: npt.NDArray[np.integer[Any]],
+    ref_eps: npt.NDArray[np.float64],
+    tol: npt.NDArray[np.float64],
+) -> npt.NDArray[np.bool_]:
     """For each point (idx, eps): is there a reference point at the same index within tol?"""
     order = np.argsort(ref_idx, kind="stable")
     ref_idx, ref_eps = ref_idx[order], ref_eps[order]
@@ -387,12 +424,12 @@ def _matched(idx, eps, ref_idx, ref_eps, tol) -> np.ndarray:
     return found
 
 
-def _log_guard(u: np.ndarray, lam: float) -> str | None:
+def _log_guard(u: npt.NDArray[np.float64], lam: float) -> str | None:
     return eccentricity_guard(np.exp(u), lam)
 
 
 def _uncovered_root(
-    curves: list[Curve], roots: tuple[np.ndarray, np.ndarray]
+    curves: list[Curve], roots: tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]
 ) -> tuple[int, float] | None:
     """A scanned root (speed index, eps) farther than the scan's resolution from every curve."""
     idx = np.concatenate([c.grid[c.grid >= 0] for c in curves])
@@ -417,7 +454,7 @@ SCAN_EPS = np.concatenate(
 NEAR_CONTACT_REASON = "near contact"
 
 
-def eccentricity_guard(u: np.ndarray, lam: float) -> str | None:
+def eccentricity_guard(u: npt.NDArray[np.float64], lam: float) -> str | None:
     """Continuation guard: stop a branch whose eccentricity ratio ``u[0]`` reaches the limit."""
     if u[0] >= ECCENTRICITY_LIMIT:
         return f"{NEAR_CONTACT_REASON} (eccentricity ratio {u[0]:.4g} >= {ECCENTRICITY_LIMIT})"

@@ -10,12 +10,13 @@ linearisation (:mod:`rjcalc.linear.rotating`) has a neutral eigenvalue 0.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Unpack
 
 import numpy as np
+import numpy.typing as npt
 from scipy.spatial import cKDTree
 
-from ..continuation.grid import GridBranch, continue_on_grid, vector_newton
+from ..continuation.grid import GridBranch, GridOptions, VectorFun, continue_on_grid, vector_newton
 from ..film.forces import ECCENTRICITY_LIMIT
 from .circular_orbits import SCAN_EPS, eccentricity_guard
 
@@ -33,13 +34,13 @@ WHIRL_START_EPS_MAX = 0.97  # closer to the wall the start-up Newton is ill-cond
 _PHASE_WINDOW = 1.0  # [rad] a sign change of the phase mismatch counts only inside this window
 
 
-def whirl_residual(sc: Scaled):
+def whirl_residual(sc: Scaled) -> VectorFun:
     """Free circular whirl ``det A(Omega) - n P(Omega) phi_f(eps, Omega, omega) = 0`` (module
     docstring), as two real equations: ``fun(u (P, 2), nu (P,)) -> (P, 2)``, ``u = (eps,
     Omega/omega_ref)``, ``nu = omega/omega_ref``."""
     n = sc.system.n_bearings
 
-    def fun(u: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    def fun(u: npt.NDArray[np.float64], nu: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         det, p, _ = sc.transfer(u[:, 1])
         e = det - n * p * sc.film_ratio(u[:, 0], u[:, 1], nu)
         return np.column_stack([e.real, e.imag])
@@ -47,14 +48,14 @@ def whirl_residual(sc: Scaled):
     return fun
 
 
-def whirl_guard(u: np.ndarray, lam: float) -> str | None:
+def whirl_guard(u: npt.NDArray[np.float64], lam: float) -> str | None:
     """Stop a whirl branch at contact or where its orbit closes onto the centre."""
     if u[0] < WHIRL_EPS_MIN:
         return "whirl orbit shrinks to the centre"
     return eccentricity_guard(u, lam)
 
 
-def whirl_candidates(sc: Scaled, nu_lo: float, nu_hi: float) -> np.ndarray:
+def whirl_candidates(sc: Scaled, nu_lo: float, nu_hi: float) -> npt.NDArray[np.float64]:
     """Approximate free-whirl solutions (K, 3) ``(eps, Omega, omega)`` (scaled) in the speed
     range, by the phase condition.
 
@@ -85,7 +86,9 @@ def whirl_candidates(sc: Scaled, nu_lo: float, nu_hi: float) -> np.ndarray:
     return cand[np.argsort(cand[:, 0])]  # best-conditioned starts first
 
 
-def whirl_curves(sc: Scaled, nu_grid: np.ndarray, **opts) -> list[GridBranch]:
+def whirl_curves(
+    sc: Scaled, nu_grid: npt.NDArray[np.float64], **opts: Unpack[GridOptions]
+) -> list[GridBranch]:
     """Free-whirl branches over ``nu_grid``: continued both ways in speed from scanned starts
     (``opts``: continuation settings of :func:`~rjcalc.continuation.continue_on_grid`)."""
     fun = whirl_residual(sc)
@@ -107,7 +110,9 @@ def whirl_curves(sc: Scaled, nu_grid: np.ndarray, **opts) -> list[GridBranch]:
     return curves
 
 
-def _covered(cand: np.ndarray, curves: list[GridBranch], tol: float = 0.02) -> np.ndarray:
+def _covered(
+    cand: npt.NDArray[np.float64], curves: list[GridBranch], tol: float = 0.02
+) -> npt.NDArray[np.bool_]:
     """Candidates (K, 3) lying within ``tol`` (scaled, max norm) of a point of a curve."""
     covered = np.zeros(len(cand), bool)
     for c in curves:

@@ -127,6 +127,15 @@ def describe_lam(message: str, describe: Callable[[float], str]) -> str:
     return _LAM_IN_MESSAGE.sub(lambda m: describe(float(m.group(1))), message)
 
 
+class GridOptions(TypedDict, total=False):
+    """Continuation settings of :func:`continue_on_grid` (keyword arguments)."""
+
+    stretch: float
+    ds: float
+    ds_max: float
+    tol: float
+
+
 class _BranchOptions(TypedDict):
     """The settings :func:`continue_on_grid` passes to both continuations."""
 
