@@ -3,7 +3,7 @@
 Run: ``make bench`` (or ``.venv/bin/python benchmarks/run.py [--quick] [--output FILE]``).
 Prints one Markdown table (with ``--output`` also writes it to a file); each row: what is timed,
 the fast value, the baseline and its value, the ratio baseline / fast (> 1: rjcalc is faster),
-the DESIGN §7 goal and whether it is met.
+the goal and whether it is met.
 
 Core (in this process; best of ``--repeat`` runs: these machines are noisy, the best run is the
 least disturbed one):
@@ -13,7 +13,7 @@ least disturbed one):
   against the same: a few speeds spread over the range are integrated *until the amplitude has
   settled* (:func:`settled_transient`), the mean cost per speed is scaled to all the speeds.
   At those speeds the integration's steady amplitude is also compared with the fast method's
-  stable synchronous orbit there (DESIGN §7: agreement to 0.5 %);
+  stable synchronous orbit there (agreement to 0.5 %);
 * threshold speed (root of the growth rate) against a modal analysis at every speed of a fine
   grid (2000 speeds), what a linear-only tool does.
 
@@ -79,7 +79,7 @@ STEADY_REVOLUTIONS = 20  # analysed window at the end of each chunk
 SETTLE_RTOL = 1e-4
 MAX_CHUNKS = 20  # 2000 revolutions at most per speed
 SETTLE_TIME_CAP_S = 90.0  # wall time at most per speed
-AGREEMENT_GOAL = 5e-3  # DESIGN §7: fast methods agree with time integration to 0.5 %
+AGREEMENT_GOAL = 5e-3  # fast methods agree with time integration to 0.5 %
 SAME_SPEED_RTOL = 1e-12  # branch points at "the same" speed (coexisting orbits)
 #: Speeds this close (relative) to an event are not sampled: near a stability change the start
 #: transient decays arbitrarily slowly, so no finite integration settles there (at the last
@@ -88,7 +88,7 @@ SAME_SPEED_RTOL = 1e-12  # branch points at "the same" speed (coexisting orbits)
 EVENT_MARGIN = 0.05
 SAMPLE_PARTS = 4  # speeds integrated in a full run: one near the middle of each quarter
 
-# --- goals (DESIGN §7), as numbers ---------------------------------------------------------------
+# --- goals (the goals), as numbers ---------------------------------------------------------------
 
 VERTICAL_AFC_GOAL_S = 0.1  # "tens of milliseconds"
 THRESHOLD_GOAL_S = 0.01  # "under 10 ms"
@@ -477,7 +477,7 @@ def start_rows(plan: Plan, body: dict, workdir: Path) -> list[Row]:
 # --- the table ----------------------------------------------------------------------------------
 
 HEADER = (
-    "| what | rjcalc | baseline | baseline value | ratio (baseline / rjcalc) | goal (DESIGN §7) "
+    "| what | rjcalc | baseline | baseline value | ratio (baseline / rjcalc) | goal (the goals) "
     "| met | agreement with time integration (goal <= 0.5 %) |"
 )
 

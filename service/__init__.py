@@ -2,7 +2,8 @@
 
 The folder ``service/`` installs as the package ``rjcalc_service`` (a top-level ``service`` would
 collide with other projects'). ``rjcalc_service.main:app`` is the ASGI application
-(``create_app()`` builds a fresh one). The service speaks DESIGN.md §5: SI units with the unit in
+(``create_app()`` builds a fresh one). The service speaks its conventions (docs/conventions.md): SI
+units with the unit in
 every field name, rotor speeds in rpm, frequencies in Hz, amplitudes in metres (zero-to-peak orbit
 radius).
 """

@@ -58,7 +58,7 @@ BEARING_COST = 1.0
 
 
 def run_bearing(request: BearingRequest) -> BearingResponse:
-    """Equilibrium of one bearing (:func:`rjcalc.equilibrium.bearing_point`)."""
+    """Equilibrium of one bearing (:func:`rjcalc.linear.equilibrium.bearing_point`)."""
     system = request.system.to_core()
     load = system.static_load_per_bearing if request.load_n is None else request.load_n
     point = equilibrium.bearing_point(system.bearing, system.viscosity, request.speed_rad_s(), load)
@@ -78,7 +78,7 @@ def stability_cost(request: StabilityRequest) -> float:
 
 
 def run_stability(request: StabilityRequest) -> StabilityResponse:
-    """Campbell data and onset (:func:`rjcalc.stability.stability_map`)."""
+    """Campbell data and onset (:func:`rjcalc.stability_map`)."""
     result = stability.stability_map(request.system.to_core(), request.speed.rad_s())
     return StabilityResponse.from_core(request, result, model_warnings(request.system))
 
@@ -127,7 +127,7 @@ def hbm_work_factor(request: AfcRequest) -> float:
 def hbm_whirl_cost(request: AfcRequest) -> float:
     """Upper bound of the time integration beyond the onset (charged up front: whether the
     orbit is unstable is known only afterwards): run-up and run-down samples plus the run-down's
-    hysteresis probes (:mod:`rjcalc.loaded`)."""
+    hysteresis probes (:mod:`rjcalc.characteristic.loaded`)."""
     samples = request.hbm.whirl_samples
     if samples == 0:
         return 0.0
@@ -190,7 +190,7 @@ def unsettled_warning(result: Any) -> list[str]:
 
 
 def run_transient(request: TransientRequest) -> TransientResponse:
-    """One speed (:func:`rjcalc.transient.simulate`) or a run (:func:`rjcalc.transient.sweep`)."""
+    """One speed (:func:`rjcalc.simulate`) or a run (:func:`rjcalc.stepped_run`)."""
     system = request.system.to_core()
     options = {
         "revolutions": request.revolutions,

@@ -30,7 +30,7 @@ from rjcalc.errors import ContactError, ConvergenceError, InputError, RjcalcErro
 
 logger = logging.getLogger("service.errors")
 
-#: Core field segment -> API field name (the unit-suffixed names of DESIGN.md §5).
+#: Core field segment -> API field name (the unit-suffixed names of docs/conventions.md).
 _API_NAMES = {
     "mass": "mass_kg",
     "unbalance": "unbalance_m",

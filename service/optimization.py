@@ -1,4 +1,4 @@
-"""``POST /v1/optimize``: from the request to :func:`rjcalc.optimize.minimize_design` and back.
+"""``POST /v1/optimize``: from the request to :func:`rjcalc.minimize_design` and back.
 
 :func:`plan` validates a request up front (every 422 before any work: bounds inside each field's
 own range, checked by building the system at the box's corners; choices valid; the zone band

@@ -74,7 +74,7 @@ class AfcRequest(StrictModel):
 
     @model_validator(mode="after")
     def _method_fits_the_machine(self) -> AfcRequest:
-        """Which machines a method can answer (DESIGN §4; the core checks the same)."""
+        """Which machines a method can answer (docs/methods.md; the core checks the same)."""
         if self.method == "exact" and self.system.orientation != "vertical":
             raise relation_error(
                 "method 'exact' (circular orbits) needs system.orientation 'vertical' (an "

@@ -1,4 +1,4 @@
-"""The machine of DESIGN.md §1 as a request body, and its mapping onto :class:`rjcalc.System`.
+"""The machine (docs/physics.md §1) as a request body, and its mapping onto :class:`rjcalc.System`.
 
 ``{orientation, rotor{...}, bearing{...}, oil{...}, support{...}}``; support and journal values
 are per bearing. Every bound is checked here with a message that names the field and the range;
@@ -138,7 +138,7 @@ class BearingIn(StrictModel):
     """``count`` identical plain journal bearings."""
 
     count: Integer = Field(2, ge=1, le=MAX_BEARINGS, description="Number of bearings n")
-    film_model: FilmModel = Field("short_half", description="Film model (DESIGN.md §2)")
+    film_model: FilmModel = Field("short_half", description="Film model (docs/physics.md §3)")
     journal_diameter_m: float = Field(
         ge=MIN_LENGTH_M, le=MAX_LENGTH_M, description="Journal diameter d [m]"
     )
@@ -294,7 +294,7 @@ SupportIn = Annotated[RigidSupport | ElasticSupport, Field(discriminator="kind")
 
 
 class SystemIn(StrictModel):
-    """The whole machine (DESIGN.md §1 and §5)."""
+    """The whole machine (docs/physics.md §1, docs/conventions.md)."""
 
     orientation: Literal["vertical", "horizontal"] = Field(
         description="vertical: no static load (the paper's case); horizontal: gravity along -y"

@@ -1,4 +1,4 @@
-"""The rotor – journal bearing – support system (DESIGN.md §1) and its linear structure.
+"""The rotor – journal bearing – support system (docs/physics.md §1-2) and its linear structure.
 
 A symmetric rotor: a disk of mass ``m`` at mid-span carried by ``n`` identical journal bearings.
 Each bearing sleeve sits in a rigid or an elastic support (per-support mass ``m0``, stiffness

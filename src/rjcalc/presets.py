@@ -1,12 +1,12 @@
 """Named systems (presets) with their sources, assumptions and default speed ranges.
 
-Two presets reproduce the paper (DESIGN.md §3 item 8): ``paper-as-printed`` takes its printed
+Two presets reproduce the paper (docs/physics.md §5, item 8): ``paper-as-printed`` takes its printed
 numbers literally (its ``c = 29 kg/s^2`` puts the support modes at ~20–130 rpm, so it cannot
 produce the paper's figures); ``paper-interpreted`` makes documented choices that can
 (``c = 29 kN/m``, a real steel shaft, short half film). The paper's ``m0``, ``c``, ``k1`` are both
 supports lumped (its eq. (2) puts both bearings' forces on one support equation); rjcalc's
 :class:`~rjcalc.model.Support` is per support, so they are halved here. The textbook presets are
-classical cases with known behaviour (DESIGN §2, "published values").
+classical cases with known behaviour (docs/physics.md §4).
 """
 
 from __future__ import annotations
@@ -179,7 +179,7 @@ def _paper_interpreted(rigid_mounting: bool) -> Preset:
                 else "Modes with the journals locked in their sleeves: about 679 and 10980 rpm."
             )
         ),
-        source=f"{PAPER}, section 4; interpretations per DESIGN.md §3 item 8",
+        source=f"{PAPER}, section 4; interpretations per docs/physics.md §5, item 8",
         assumptions=assumptions,
         system=system,
         speed=SpeedRange(100.0, 20000.0, 400),

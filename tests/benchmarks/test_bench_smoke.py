@@ -2,7 +2,7 @@
 
 No timing assertions (these machines are noisy): the shape of the tables, every ratio finite and
 positive, zero failed requests under load, and the agreement of the fast AFC methods with time
-integration (a numerical result, not a timing: DESIGN §7 asks for 0.5 %). wrk is a required
+integration (a numerical result, not a timing: the goals asks for 0.5 %). wrk is a required
 tool: without it the load test fails with the install command, it never skips.
 """
 
@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[2]
 BENCHMARKS = ROOT / "benchmarks"
 ENV = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
 WRK_HINT = "wrk is not installed: run `apt-get install -y wrk` as root (or `make wrk`)"
-AGREEMENT_GOAL = 5e-3  # DESIGN §7
+AGREEMENT_GOAL = 5e-3  # the goals
 RUN_ROWS = (  # the first words of each row of run.py's table, in order
     "vertical AFC",
     "threshold speed",

@@ -3,7 +3,7 @@
 (a) linear limit: tiny unbalance -> the linear response with the film linearised at the centre
     (``film_coefficients``, a full N x N complex solve written here);
 (b) rigid rotor, rigid supports: the radial/tangential force balance with the closed-form short
-    half-film forces of DESIGN.md §2;
+    half-film forces of docs/physics.md §3;
 (c) free whirl of a rigid rotor: closed-form amplitude law and whirl ratio (derived below), and
     its degenerate limit k2 = 0 (no orbit inside the clearance);
 (d) folds vs a brute-force eccentricity scan of the modulus equation, written here;
@@ -88,7 +88,7 @@ def test_linear_limit_matches_centre_linearisation(system):
 
 
 def circular_forces(model, eps, w):
-    """DESIGN.md §2 circular-orbit forces (eps' = 0) for either sign of w = omega - 2 phi':
+    """docs/physics.md §3 circular-orbit forces (eps' = 0) for either sign of w = omega - 2 phi':
     by mirror symmetry F_r is even in w and F_t odd (|w| in F_r, w in F_t)."""
     q = 1.0 - eps**2
     if model.startswith("long"):
@@ -107,7 +107,7 @@ def test_rigid_rotor_force_balance(model):
     # rigid rotor (mass m, damping k2) on rigid supports, synchronous orbit of radius e = eps C:
     # radial: -m w^2 e = n F_r + f_u cos(g); tangential: w k2 e = n F_t + f_u sin(g), so
     # (m w^2 e + n F_r)^2 + (w k2 e - n F_t)^2 = (m e_u w^2)^2, the film forces in closed form
-    # at w = -omega (DESIGN.md §2)
+    # at w = -omega (docs/physics.md §3)
     m, eu, k2, n = 5.0, 2e-5, 6.59, 2
     bearing = Bearing(diameter=2 * R, length=L, radial_clearance=C, film_model=model)
     system = System(Rotor(m, eu, k2), bearing, MU)

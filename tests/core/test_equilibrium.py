@@ -1,6 +1,7 @@
 """Bearing equilibrium, coefficients and friction against published values and closed forms.
 
-References (DESIGN.md §2): the short half-film (Ocvirk, half-Sommerfeld) bearing's attitude angle,
+References (docs/physics.md §3): the short half-film (Ocvirk, half-Sommerfeld) bearing's attitude
+angle,
 modified Sommerfeld number and load; the dimensionless coefficients printed by Friswell, Penny,
 Garvey & Lees, *Dynamics of Rotating Machines* (2010), §5.5 and their closed forms (same section;
 also Childs 1993, ch. 3); Sommerfeld's long full-film load and friction; Petroff's law.
@@ -30,7 +31,8 @@ def bearing(model: str = "short_half") -> Bearing:
 
 
 def short_half_load(eps: float, omega: float = OMEGA) -> float:
-    """DESIGN §2: W = (mu omega R L^3/(4 C^2)) eps sqrt(pi^2 (1-eps^2) + 16 eps^2)/(1-eps^2)^2."""
+    """docs/physics.md: W = (mu omega R L^3/(4 C^2)) eps sqrt(pi^2 (1-eps^2) + 16
+    eps^2)/(1-eps^2)^2."""
     q = 1 - eps**2
     return MU * omega * R * L**3 / (4 * C**2) * eps * math.sqrt(math.pi**2 * q + 16 * eps**2) / q**2
 
@@ -67,7 +69,7 @@ def short_half_coefficients(eps: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_short_half_published_point():
-    # DESIGN §2 / Friswell §5.5 at eps = 0.5: attitude 53.68 deg, S (L/D)^2 = 0.10605 (printed
+    # docs/physics.md / Friswell §5.5 at eps = 0.5: attitude 53.68 deg, S (L/D)^2 = 0.10605 (printed
     # digits: atol half a unit of the last digit).
     load = short_half_load(0.5)
     point = bearing_point(bearing(), MU, OMEGA, load)
@@ -122,7 +124,7 @@ def test_long_full_sommerfeld(eps):
 
 
 def test_short_full_ocvirk_load():
-    # DESIGN §2 table: full film F_r = 0, F_t = (pi mu R L^3/(2 C^2)) eps w/(1-eps^2)^(3/2).
+    # docs/physics.md table: full film F_r = 0, F_t = (pi mu R L^3/(2 C^2)) eps w/(1-eps^2)^(3/2).
     eps = 0.6
     load = math.pi * MU * R * L**3 / (2 * C**2) * eps * OMEGA / (1 - eps**2) ** 1.5
     point = bearing_point(bearing("short_full"), MU, OMEGA, load)
@@ -151,7 +153,7 @@ def test_film_force_balances_load(model):
 
 def test_unloaded_centred_journal():
     # At the centre the short half film is F = -d z' + i (d w/2) z, d = pi mu R L^3/(2 C^3)
-    # (DESIGN §2 formulas at eps -> 0: F_t = (pi/4)(mu R L^3/C^2) eps w, squeeze over half the
+    # (docs/physics.md formulas at eps -> 0: F_t = (pi/4)(mu R L^3/C^2) eps w, squeeze over half the
     # circumference): K = [[0, d w/2], [-d w/2, 0]], D = d I. Petroff: T = 2 pi mu w R^3 L / C.
     point = bearing_point(bearing(), MU, OMEGA, 0.0)
     d = math.pi * MU * R * L**3 / (2 * C**3)
@@ -221,7 +223,7 @@ def test_short_half_friction_by_quadrature():
     # Journal shear tau = mu w R/h + (h/2)(1/R) dp/dtheta (Couette + pressure flow; Hamrock et
     # al. 2004, §10) integrated directly: Couette over the whole circumference, pressure term
     # over the film (0, pi) with the short-bearing pressure p = A(z) g(theta),
-    # ∫A dz = mu eps w L^3/(2 C^2), g = sin/(1 + eps cos)^3 (DESIGN §2). quad is good to
+    # ∫A dz = mu eps w L^3/(2 C^2), g = sin/(1 + eps cos)^3 (docs/physics.md). quad is good to
     # ~1e-13 here: rtol 1e-10.
     eps = 0.6
     point = bearing_point(bearing(), MU, OMEGA, short_half_load(eps))

@@ -1,4 +1,5 @@
-"""Film forces against closed forms (DESIGN.md §2) and against direct quadrature of the pressure.
+"""Film forces against closed forms (docs/physics.md §3) and against direct quadrature of the
+pressure.
 
 Quadrature references integrate the pressure formulas of the module docstring numerically
 (scipy.integrate.quad / a fine cumulative trapezoid), independent of the Sommerfeld-substitution
@@ -26,7 +27,7 @@ def bearing(model: str) -> Bearing:
 
 
 def circular_closed_form(model: str, eps: float, w: float) -> tuple[float, float]:
-    """DESIGN.md §2 table, circular orbit (eps' = 0)."""
+    """docs/physics.md §3 table, circular orbit (eps' = 0)."""
     q = 1 - eps**2
     if model == "long_full":
         return 0.0, 12 * math.pi * MU * L * R**3 / C**2 * eps * w / ((2 + eps**2) * math.sqrt(q))
@@ -55,7 +56,7 @@ def test_circular_orbit_matches_closed_form(model, eps, w):
 
 
 def test_full_film_squeeze_closed_forms():
-    # DESIGN §2: long_full F_r = -(12 pi mu L R^3/C^2) eps'/(1-eps^2)^1.5;
+    # docs/physics.md: long_full F_r = -(12 pi mu L R^3/C^2) eps'/(1-eps^2)^1.5;
     # short_full F_r = -(pi mu R L^3/C^2) eps'(1+2eps^2)/(1-eps^2)^2.5.
     eps, eps_dot = 0.6, 40.0
     f_r, _ = film_force_polar(bearing("long_full"), MU, eps, eps_dot, 0.0, 0.0)

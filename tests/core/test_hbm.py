@@ -68,7 +68,7 @@ def problem_at(system: System, omega: float, harmonics: int = 3) -> HarmonicBala
 
 def short_half_equilibrium(omega: float, load: float) -> np.ndarray:
     """Journal position (x, y) [m] under load ``load`` along -y, from the closed forms of
-    DESIGN §2: ``W = (mu omega R L^3/(4 C^2)) eps sqrt(pi^2(1-eps^2) + 16 eps^2)/(1-eps^2)^2``
+    docs/physics.md: ``W = (mu omega R L^3/(4 C^2)) eps sqrt(pi^2(1-eps^2) + 16 eps^2)/(1-eps^2)^2``
     and ``tan psi = pi sqrt(1-eps^2)/(4 eps)``; the journal sits at ``psi`` from the load line
     in the direction of rotation."""
     r, length = 0.01, 0.02

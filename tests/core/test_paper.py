@@ -1,4 +1,4 @@
-"""Tests of the paper's corrected estimator (rjcalc.paper; DESIGN §3 items 4-8)."""
+"""Tests of the paper's corrected estimator (rjcalc.paper; docs/physics.md §5, item 4-8)."""
 
 from __future__ import annotations
 
@@ -183,7 +183,7 @@ def test_rigid_shaft_journal_moves_with_rotor():
 
 
 def test_centred_film_coefficient_long_half_closed_form():
-    # DESIGN §2 long half film: F_t = (6 pi mu L R^3/C^2) eps w/((2+eps^2)sqrt(1-eps^2))
+    # docs/physics.md long half film: F_t = (6 pi mu L R^3/C^2) eps w/((2+eps^2)sqrt(1-eps^2))
     # -> k_t = 3 pi mu L R^3 / C^3 at eps -> 0 (error O(eps^2) = 1e-12 at eps = 1e-6)
     model = paper_model.equivalent_model(rigid_on_elastic())
     r, length, c = BEARING.radius, BEARING.length, BEARING.radial_clearance

@@ -55,7 +55,7 @@ def test_paper_as_printed_values_and_support_modes():
     )
     assert system.rotor.rigid_shaft and system.bearing.film_model == "long_full"
     assert system.bearing.radial_clearance == 0.06e-3 and system.viscosity == 22.39e-3
-    # DESIGN §3 item 8: the printed c puts the support modes at ~20-130 rpm.
+    # docs/physics.md §5, item 8: the printed c puts the support modes at ~20-130 rpm.
     # rotor + supports on c (journal locked): sqrt(29/5.15); supports alone: sqrt(29/0.15)
     locked = rad_s_to_rpm(system.natural_frequencies_rigid_bearings())
     assert_allclose(locked, [rad_s_to_rpm(math.sqrt(29.0 / 5.15))], rtol=1e-12)
@@ -112,7 +112,7 @@ def test_flexible_supports_modes():
 
 
 def test_lund_case_is_below_the_stability_eccentricity():
-    # short half film load capacity (DESIGN §2):
+    # short half film load capacity (docs/physics.md):
     # W = (mu w R L^3/(4 C^2)) eps sqrt(pi^2 (1 - eps^2) + 16 eps^2)/(1 - eps^2)^2
     preset = presets.get_preset("lund-rigid-rotor")
     system, b = preset.system, preset.system.bearing
@@ -126,7 +126,7 @@ def test_lund_case_is_below_the_stability_eccentricity():
         return scale * eps * root / (1 - eps**2) ** 2 - load
 
     eps = brentq(excess, 1e-9, 0.999)
-    # DESIGN §2: a threshold exists only below eps ~ 0.756
+    # docs/physics.md: a threshold exists only below eps ~ 0.756
     assert eps < 0.756
 
 

@@ -6,7 +6,7 @@ in polar form ``z = C eps e^{i phi}``, rates ``eps'``, ``phi'``, spin ``omega``;
 2 phi')``, ``b = 2 eps'``; force scale ``S = mu R L^3 / C^2`` (short) or ``mu R^3 L / C^2`` (long).
 
 Bounds used by :func:`test_film_force_is_bounded_and_lipschitz` (derived here from the pressure
-fields of DESIGN.md §2, not from the code):
+fields of docs/physics.md §3, not from the code):
 
 * short bearing: ``p = 3 mu (L^2/4 - zeta^2) q(theta) / C^2``, ``q = (a sin - b cos)/(1 + eps
   cos)^3``; ``F = R ∫∫ p (cos, sin)`` over the full circle (full film) or where ``p > 0`` (half
@@ -222,7 +222,7 @@ def test_film_force_scaling_laws(
 ) -> None:
     # (d) Reynolds' equation is linear in mu and in the rates (omega and the velocities), and
     # its solution scales as R L^3 / C^2 (short bearing) or R^3 L / C^2 (long bearing) at fixed
-    # eps and fixed rates relative to omega (dimensional analysis of DESIGN §2's pressures).
+    # eps and fixed rates relative to omega (dimensional analysis of docs/physics.md's pressures).
     # Tolerance 1e-10 of roundoff_scale: only roundoff separates the two sides.
     x, y, vx, vy, omega = cartesian(state)
     base = np.array(film_force(bearing(model), MU, x, y, vx, vy, omega), dtype=float)
@@ -263,7 +263,8 @@ def test_equilibrium_balances_the_load(model: str, speed: float, load_ratio: flo
     # (c) at the static equilibrium of bearing_point the film force on the journal at rest
     # (zero velocity) carries the load W along +y (the load acts along -y) and has no x part.
     # W = load_ratio * S * omega keeps eps below about 0.9 for every model (the closed forms of
-    # DESIGN §2 reach W / (S omega) ~ 17-28 at eps = 0.9). Tolerance 1e-9 W: the root is solved
+    # docs/physics.md reach W / (S omega) ~ 17-28 at eps = 0.9). Tolerance 1e-9 W: the root is
+    # solved
     # to a relative load residual of 1e-14 (equilibrium.py), the position then rounded to 1e-16 C.
     b = bearing(model)
     load = load_ratio * force_scale(b, MU) * speed
@@ -302,7 +303,7 @@ def _synchronous(afc) -> object:
 @given(system=vertical_systems())
 def test_vertical_afc_is_invariant_under_doubling_the_machine(system: System) -> None:
     # (e) doubling disk mass, disk damping, shaft stiffness and the number of bearings leaves
-    # every per-bearing equation of DESIGN §1 unchanged (each term doubles on the disk, the
+    # every per-bearing equation of docs/physics.md unchanged (each term doubles on the disk, the
     # journal terms ks/n are unchanged): the AFC must be the same. Tolerance 1e-7 relative: the
     # continuation converges to 1e-9 and the film tables are splines accurate to ~1e-8.
     r = system.rotor
@@ -339,7 +340,7 @@ def test_vertical_afc_is_linear_in_a_small_unbalance(system: System, factor: flo
     # within eps ~ 1e-5 of the centre, where the synchronous amplitudes scale with the unbalance.
     # Departure from linearity: O(eps^2) for the full films (smooth at the centre), O(eps) for
     # the half films (their radial force is quadratic there: F_r / F_t = (4/pi) eps for
-    # short_half, DESIGN §2), so the tolerance is 1e-7 (continuation and film tables) plus
+    # short_half, docs/physics.md), so the tolerance is 1e-7 (continuation and film tables) plus
     # 2 eps of the larger orbit.
     r = system.rotor
     bigger = System(

@@ -2,7 +2,8 @@
 
 References: Lund (1987), J. Tribol. 109, and Friswell et al. (2010), §5.5 (threshold of a rigid
 rotor from the eight coefficients); the short half-film bearing's stability boundary eps ~ 0.756
-and whirl ratio 1/2 at light load (same sources, DESIGN.md §2); Hori (1959) (full Sommerfeld film:
+and whirl ratio 1/2 at light load (same sources, docs/physics.md §3); Hori (1959) (full Sommerfeld
+film:
 no stable speed); Lund (1965), J. Appl. Mech. 32 (flexible damped supports). Closed-form
 coefficients: :func:`test_equilibrium.short_half_coefficients` (Friswell §5.5).
 Axes: x horizontal, y up, load along -y, spin from +x to +y.
@@ -62,7 +63,7 @@ def rigid_rotor(mass: float, model: str = "short_half", support: Support | None 
 
 def centre_damping(half: bool = True) -> float:
     """Centred short bearing F = -d z' + i (d omega/2) z: d = pi mu R L^3/C^3 (x 1/2 half film),
-    from the DESIGN §2 short-bearing forces at eps -> 0."""
+    from the docs/physics.md short-bearing forces at eps -> 0."""
     return math.pi * MU * R * L**3 / C**3 * (0.5 if half else 1.0)
 
 
@@ -97,7 +98,7 @@ def test_threshold_is_a_root_not_a_grid_step():
 
 
 def test_threshold_speed_costs_few_film_evaluations(monkeypatch):
-    # DESIGN §7 goal: one threshold of a rigid rotor in < 10 ms. Wall time on this shared box
+    # goal: one threshold of a rigid rotor in < 10 ms. Wall time on this shared box
     # varies 4x with load (measured 4-6 ms idle-ish, ~20 ms under a parallel test suite), so
     # the test bounds the work instead: a threshold takes few *vectorised* film evaluations
     # (measured 16 Cartesian + 9 polar, ~45 us each when idle) whatever the rotor.
@@ -128,7 +129,7 @@ def boundary_eccentricity() -> float:
 
 
 def test_boundary_eccentricity_published():
-    # DESIGN §2 / Friswell §5.5: stable at all speeds above eps ~ 0.756 (3 printed digits).
+    # docs/physics.md / Friswell §5.5: stable at all speeds above eps ~ 0.756 (3 printed digits).
     assert boundary_eccentricity() == pytest.approx(0.756, abs=5e-4)
 
 

@@ -116,7 +116,7 @@ def circular_orbit_radius(system: System, omega: float) -> float:
 
     -(m + n mj) omega^2 A + i omega k2 A = n F + m e_u omega^2, with the film force steady in
     the frame turning at omega: F = (F_r + i F_t) A/|A|, (F_r, F_t) at eps = |A|/C, eps' = 0,
-    phi' = omega (DESIGN §4). Started from the film-free solution.
+    phi' = omega (docs/methods.md). Started from the film-free solution.
     """
     m, k2 = system.rotating_mass, system.rotor.damping
     force = system.rotor.mass * system.rotor.unbalance * omega**2
@@ -199,7 +199,8 @@ def test_flexible_vertical_rotor_on_elastic_supports_orbits_are_circles():
 
 
 def short_half_equilibrium(load: float, omega: float) -> np.ndarray:
-    """Journal position (2,) [m] under a downward load [N]: closed-form short half film (DESIGN §2)
+    """Journal position (2,) [m] under a downward load [N]: closed-form short half film
+    (docs/physics.md)
     ``W = (mu omega R L^3 / (4 C^2)) eps sqrt(pi^2 (1-eps^2) + 16 eps^2) / (1-eps^2)^2``,
     attitude ``tan psi = pi sqrt(1-eps^2) / (4 eps)`` from the load line (-y) towards the spin."""
     r, length = BEARING.radius, BEARING.length
@@ -394,7 +395,7 @@ def test_massless_journal_is_the_limit_of_a_tiny_journal_mass():
 
 
 def short_half_capacity(eps: float, omega: float) -> float:
-    """Closed-form short half-film load capacity [N] (DESIGN §2)."""
+    """Closed-form short half-film load capacity [N] (docs/physics.md)."""
     q = 1 - eps**2
     scale = MU * omega * BEARING.radius * BEARING.length**3 / (4 * C**2)
     return scale * eps * math.sqrt(math.pi**2 * q + 16 * eps**2) / q**2

@@ -114,7 +114,7 @@ def test_auto_is_exact_for_vertical_and_matches_core(client: TestClient) -> None
             expected = None if value is None else pytest.approx(value * 60 / (2 * np.pi))
             assert got[key] == expected
     # physics sanity: the free whirl of a vertical rotor in short half-film bearings turns at
-    # just under half the spin (DESIGN §2: whirl ratio -> 0.5 at light load)
+    # just under half the spin (docs/physics.md §3-4: whirl ratio -> 0.5 at light load)
     for branch in body["branches"]:
         if branch["kind"] == "whirl":
             assert all(0.3 < w <= 0.5 + 1e-9 for w in branch["whirl_ratio"] if w is not None)

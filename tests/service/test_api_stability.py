@@ -44,7 +44,7 @@ def test_matches_core_and_contract(client: TestClient) -> None:
 
 
 def test_light_load_whirl_ratio_is_one_half(client: TestClient) -> None:
-    # DESIGN §2: a rigid rotor in short half-film bearings, lightly loaded, whirls at ~0.5x
+    # docs/physics.md: a rigid rotor in short half-film bearings, lightly loaded, whirls at ~0.5x
     # at onset. At the onset found here (~11700 rpm) eps ~ 0.02, so 0.5 within a few percent.
     body = client.post("/v1/stability", json=HORIZONTAL).json()
     assert 1000.0 < body["threshold_rpm"] < 20000.0
@@ -57,7 +57,7 @@ def test_light_load_whirl_ratio_is_one_half(client: TestClient) -> None:
 
 
 def test_vertical_rotor_is_unstable_from_the_start(client: TestClient) -> None:
-    # DESIGN §2: an unloaded plain bearing has no direct stiffness at the centre, so the
+    # docs/physics.md §3-4: an unloaded plain bearing has no direct stiffness at the centre, so the
     # centred position is unstable at every speed: the onset is the range start.
     # rigid rotor on rigid supports, vertical (elastic damped supports could stabilise it)
     vertical = system(HORIZONTAL_RIGID, orientation="vertical")

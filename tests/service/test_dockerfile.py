@@ -2,7 +2,7 @@
 
 No Docker engine runs here, so the image itself is not built in the tests; hadolint checks the
 Dockerfile's practice (pinned base, no cache, exec form, ...) and the checks below pin the
-properties DESIGN §6 and the README promise: multi-stage, pinned dependencies from the lock file,
+properties the README promises: multi-stage, pinned dependencies from the lock file,
 a non-root user, one BLAS thread, a health check on /livez with no curl, exec-form uvicorn.
 """
 

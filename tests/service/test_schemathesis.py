@@ -9,7 +9,7 @@ document, never of the test.
 
 One built-in check is replaced by a stricter-where-it-can version, not dropped:
 ``positive_data_acceptance`` expects every request that is valid against the document to be
-accepted. Two kinds of refusal of such a request are part of the contract (DESIGN §5) and cannot
+accepted. Two kinds of refusal of such a request are part of the contract and cannot
 be written in JSON Schema: a relation between two fields (``start_rpm < stop_rpm``, clearance
 below the journal radius: ``relation_error``) and what this deployment will compute (its point,
 speed and work limits, ``limit_exceeded`` / ``budget_exceeded``), plus physics that has no answer

@@ -284,7 +284,7 @@ def vertical_afc(system: System, speeds: np.ndarray) -> AfcResult:
 
     Synchronous unbalance orbits and free circular whirl orbits (module docstring), continued
     in speed through their folds, with rotating-frame stability, Hopf and fold events, the
-    run-up and run-down responses and the self-excited zones (DESIGN.md §4, "Vertical rotor").
+    run-up and run-down responses and the self-excited zones (docs/methods.md).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Exact circular orbits of the vertical (unloaded, isotropic) rotor (DESIGN.md §4).
+"""Exact circular orbits of the vertical (unloaded, isotropic) rotor (docs/methods.md).
 
 With no static load and an isotropic structure, a steady orbit in which every coordinate turns
 on a circle, ``z_k = Z_k e^{i Omega t}``, keeps the journal at a constant eccentricity ``eps``
@@ -16,14 +16,14 @@ one complex equation in the relative displacement ``x`` (``f_u = m e_u omega^2``
 * Synchronous unbalance orbit, ``Omega = omega``: taking moduli leaves one real equation in
   ``eps`` per speed, ``eps |det A - n P phi_f / C| = |Q| f_u / C`` (solved squared, see
   :func:`synchronous_residual`); the phase follows.
-* Free whirl (no unbalance, :mod:`rjcalc.whirl`): ``det A(Omega) = n P(Omega) phi_f / C``, two
+* Free whirl (no unbalance, :mod:`.whirl`): ``det A(Omega) = n P(Omega) phi_f / C``, two
   real equations for ``eps`` and the whirl frequency ``Omega``.
 
 Everything is scaled (stiffness by the film's ``k_ref = force_scale omega_ref / C``, time by
 ``omega_ref``) so that the unknowns and the residuals are of order one.
 
 Both are continued in speed through their folds (:func:`rjcalc.continuation.continue_on_grid`);
-stability comes from the rotating-frame linearisation (:mod:`rjcalc.whirl`). The synchronous
+stability comes from the rotating-frame linearisation (:mod:`.whirl`). The synchronous
 curves are checked against a brute-force root scan at every speed, which also seeds curves
 the continuation did not reach (isolas).
 """

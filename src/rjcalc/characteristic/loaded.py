@@ -6,7 +6,7 @@ Neimark–Sacker point: oil whirl / oil whip) the machine shows a quasi-periodic
 periodic method represents; there the response comes from time integration of the full
 equations (:func:`rjcalc.transient.stepped_run`), run up and run down through a sample of the
 requested speeds so that a whirl persisting below its onset on run-down (hysteresis) is seen
-(DESIGN.md §4 "Horizontal rotor" and "Transient"; issue 3 item 4).
+(docs/methods.md; issue 3 item 4).
 
 What a user sees (``run_up``/``run_down``, :class:`.result.Run`):
 

@@ -41,7 +41,7 @@ class PaperResult:
     """The paper's estimator over a speed range (``method = "paper"``).
 
     speeds (k,) [rad/s]; synchronous: the linear unbalance response; whirl: the self-excited
-    branch sampled at the requested speeds, one :class:`~rjcalc.results.AfcBranch` per piece on
+    branch sampled at the requested speeds, one :class:`~.result.AfcBranch` per piece on
     which the spin is monotone along the branch (stable: the centred journal's eigenvalues for
     the synchronous branch, rotating-frame eigenvalues for whirl orbits); events:
     ``(kind, speed)`` with kinds ``"hopf"`` (onset) and ``"fold"`` (turning points of the whirl

@@ -1,4 +1,4 @@
-"""The paper's fast estimator, corrected (DESIGN.md §3 items 4–8; ``method = "paper"``).
+"""The paper's fast estimator, corrected (docs/physics.md §5, item 4–8; ``method = "paper"``).
 
 Kydyrbekuly, Ibrayev & Rakhmatullayeva, "Nonlinear vibrations of the rotor – journal bearings
 system", eqs. (9)–(12). Eq. (9) is eq. (2) with ``m0 = 0``, ``k2 = 0`` and no unbalance: a rotor
@@ -100,7 +100,7 @@ def eq11_residual(a, gamma, chi, alpha, damping):
 
 
 def corrected_eq12(chi, alpha, damping):
-    """The unique solution ``(a, gamma)`` of eq. (11) (DESIGN §3 item 6), arrays broadcast.
+    """The unique solution ``(a, gamma)`` of eq. (11) (docs/physics.md §5, item 6), broadcast.
 
     ``a = chi sqrt((1 + D^2 alpha^2)/((1 - alpha^2)^2 + D^2 alpha^2))`` (rotor amplitude / delta),
     ``gamma = atan2(D alpha^3, 1 - alpha^2 + D^2 alpha^2)`` [rad], the rotor's phase lag behind the
@@ -204,7 +204,7 @@ class EquivalentModel:
 
 
 def equivalent_model(system: System, film_model: str = PAPER_FILM_MODEL) -> EquivalentModel:
-    """Map ``system`` onto the eq. (9) model (DESIGN §3 item 4). SI in and out.
+    """Map ``system`` onto the eq. (9) model (docs/physics.md §5, item 4). SI in and out.
 
     * rigid shaft on elastic supports (the paper's own case, eq. (2) with ``m0 = 0``): rotor
       mass ``m + n mj``, ``c = n c_s``, ``k1 = n k1_s``; the support mass is dropped.

@@ -20,7 +20,7 @@ from ..continuation.grid import GridBranch, GridOptions, VectorFun, continue_on_
 from ..film.forces import ECCENTRICITY_LIMIT
 from .circular_orbits import SCAN_EPS, eccentricity_guard
 
-if TYPE_CHECKING:  # the scaled system is built by rjcalc.circular, which imports this module
+if TYPE_CHECKING:  # the scaled system is built by rjcalc.characteristic.circular_orbits
     from .circular_orbits import Scaled
 
 

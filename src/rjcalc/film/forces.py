@@ -1,4 +1,4 @@
-"""Nonlinear fluid-film forces of a plain journal bearing (DESIGN.md §2).
+"""Nonlinear fluid-film forces of a plain journal bearing (docs/physics.md §3).
 
 The force ``F`` of one bearing on its journal, for any dynamic state: relative displacement
 ``z = z_j - z_s`` and velocity ``z'`` of journal against sleeve, spin ``omega``. Four models:
@@ -36,7 +36,7 @@ form, so the centre ``eps = 0`` is a regular point of the short models and of ``
 at ``eps = 0``, so with a velocity there its force depends on the direction of approach (the
 model has no linearisation at the centre; the code takes ``e_r`` along +x).
 
-On circular orbits these reduce to the closed forms of the table in DESIGN.md §2 (tested).
+On circular orbits these reduce to the closed forms of the table in docs/physics.md §3 (tested).
 """
 
 from __future__ import annotations

@@ -15,8 +15,8 @@ The film force's Jacobian at each sample is taken by central differences, vector
 samples (one call of :func:`rjcalc.film.film_force` for the force and its eight perturbations):
 ``film.film_coefficients`` does the same per point and would be far slower here.
 
-Orbit measures (amplitudes, eccentricity; DESIGN §5) are evaluated from the coefficients on a
-fine grid (:func:`orbit_measures`).
+Orbit measures (amplitudes, eccentricity; docs/conventions.md) are evaluated from the
+coefficients on a fine grid (:func:`orbit_measures`).
 """
 
 from __future__ import annotations
@@ -153,7 +153,7 @@ def peak_over_period(values: np.ndarray) -> np.ndarray:
 
 
 def orbit_measures(system: System, basis: FourierBasis, coefficients: np.ndarray) -> dict:
-    """Amplitudes and eccentricity of orbits from their harmonics (DESIGN §5).
+    """Amplitudes and eccentricity of orbits from their harmonics (docs/conventions.md).
 
     ``coefficients`` (n, P, 2N) [m]. Returns arrays (n,): ``rotor``, ``journal``, ``support``
     (``max_tau |z(tau) - c_0|`` [m], 0 for a rigid support) and ``eccentricity`` (``max_tau

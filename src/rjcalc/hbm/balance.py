@@ -1,12 +1,12 @@
 """Multi-harmonic balance (HBM) of the synchronous unbalance response of a loaded rotor.
 
-Equations of motion (DESIGN.md §1, :mod:`rjcalc.model`) in real coordinates ``q`` (2N,)::
+Equations of motion (docs/physics.md §1-2, :mod:`rjcalc.model`) in real coordinates ``q`` (2N,)::
 
     M q'' + C q' + K q = T_g F(T_r q, T_r q', omega) + g + m e_u omega^2 (cos omega t, sin omega t)
 
 ``T_r`` picks journal minus sleeve, ``T_g`` puts ``+n F`` on the journal and ``-n F`` on the
 sleeve. The synchronous response is sought as a Fourier series in ``tau = omega t`` with
-harmonics ``0..H`` (:mod:`rjcalc.aft`), coefficients ``X`` harmonic-major ((2H+1) 2N,). The
+harmonics ``0..H`` (:mod:`.aft`), coefficients ``X`` harmonic-major ((2H+1) 2N,). The
 harmonic-balance residual (Krack & Gross, *Harmonic Balance for Nonlinear Vibration Problems*,
 Springer 2019, ch. 2; organised like NLvib's ``HB_residual``)::
 
@@ -23,7 +23,7 @@ spin) (it depends on ``eps w`` and ``eps'``), so at fixed ``X`` (velocities
 ``omega dz/dtau``) ``dF/domega = F/omega`` exactly.
 
 Continuation in speed by :mod:`rjcalc.continuation` (pseudo-arclength, through folds).
-Stability by Hill's method (:mod:`rjcalc.hill`); events (fold, Neimark–Sacker, period
+Stability by Hill's method (:mod:`.hill`); events (fold, Neimark–Sacker, period
 doubling) are refined to a root of the critical exponent's real part.
 """
 
@@ -179,7 +179,7 @@ class HarmonicBalance:
     def hill_matrices(
         self, u: npt.NDArray[np.float64], omega: float
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """Hill matrices ``(J0, J1, J2)`` of :mod:`rjcalc.hill` at the orbit ``u`` [N/m, N s/m,
+        """Hill matrices ``(J0, J1, J2)`` of :mod:`.hill` at the orbit ``u`` [N/m, N s/m,
         N s^2/m] (unscaled)."""
         ops = self._operators
         _, j_film, j_vel = self._film(u, omega)
@@ -253,7 +253,7 @@ class HbmBranch(AfcBranch):
     """A branch of periodic orbits, columnar arrays over its ``n`` points (SI).
 
     kind: ``"synchronous"``; speeds [rad/s]; rotor/journal/support_amplitude [m]: zero-to-peak
-    ``max |z - mean z|`` over the orbit (DESIGN §5; support 0 for rigid supports);
+    ``max |z - mean z|`` over the orbit (docs/conventions.md; support 0 for rigid supports);
     eccentricity_ratio: ``max |z_j - z_s| / C`` over the orbit; whirl_ratio: 1.0 (synchronous);
     stable: Hill's method; max_floquet_real [1/s]: largest real part of the Floquet exponents
     (screened on ``HILL_HARMONICS`` harmonics where far from zero, see :func:`_growth_rates`);

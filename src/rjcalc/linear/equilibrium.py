@@ -1,4 +1,4 @@
-"""Static equilibrium of loaded journal bearings and of the whole machine (DESIGN.md §4).
+"""Static equilibrium of loaded journal bearings and of the whole machine (docs/methods.md).
 
 A journal carrying a static load ``W`` [N] along -y at spin ``omega`` settles where the film
 force balances the load, ``F(z, 0, omega) = (0, W)``. The film of :mod:`rjcalc.film` is isotropic

@@ -17,7 +17,7 @@ import numpy as np
 from ..film.linearisation import film_coefficients
 from ..model import System
 
-if TYPE_CHECKING:  # the scaled system is built by rjcalc.circular, which imports this module
+if TYPE_CHECKING:  # the scaled system is built by rjcalc.characteristic.circular_orbits
     pass
 
 

@@ -1,13 +1,13 @@
-"""Linear stability of the rotor – bearing – support system (DESIGN.md §4 "Linear stability").
+"""Linear stability of the rotor – bearing – support system (docs/methods.md).
 
 About its static equilibrium at spin ``omega`` (vertical rotor: the centred journal; horizontal:
-:func:`rjcalc.equilibrium.static_equilibrium`) the machine obeys, in real coordinates ``q`` (2N,)
+:func:`rjcalc.static_equilibrium`) the machine obeys, in real coordinates ``q`` (2N,)
 of :mod:`rjcalc.model`,
 
     M dq'' + (C + n B^T D_f B) dq' + (K + n B^T K_f B) dq = 0,
 
 with ``(M, C, K)`` the structure (``System.real_structure``), ``K_f``, ``D_f`` the film
-coefficients of one bearing at its equilibrium (:mod:`rjcalc.equilibrium`) and ``B`` (2, 2N) the
+coefficients of one bearing at its equilibrium (:mod:`.equilibrium`) and ``B`` (2, 2N) the
 selection ``B q = z_j - z_s`` (journal minus sleeve; ``n B^T F`` is
 ``System.film_to_coordinates``).
 
@@ -48,7 +48,7 @@ from .equilibrium import equilibrium_eccentricity, equilibrium_linearisation, st
 
 #: A pair is oscillatory when ``Im lambda > OSCILLATORY_TOL * |lambda|`` (rounding of real roots).
 OSCILLATORY_TOL = 1e-9
-#: Relative tolerance of the threshold root in speed (brentq, DESIGN: refined, not a grid step).
+#: Relative tolerance of the threshold root in speed (brentq, refined, not a grid step).
 THRESHOLD_RTOL = 1e-12
 #: Speeds of the coarse scan that brackets the first onset in :func:`threshold_speed`.
 THRESHOLD_SCAN_POINTS = 24

@@ -1,5 +1,5 @@
 """Design optimisation: bounded, constrained minimisation of an expensive black box
-(DESIGN.md §4 "Optimisation").
+(docs/methods.md).
 
 The black box is an analysis of the machine (an AFC, a stability map) that gives, for one
 design ``x``, an objective and the violations of the constraints together. It is expensive, and

@@ -1,4 +1,4 @@
-"""Time integration of the full nonlinear equations of motion (DESIGN.md §1, §4 "Transient").
+"""Time integration of the full nonlinear equations of motion (docs/physics.md §2, docs/methods.md).
 
 The equations of :mod:`rjcalc.model` in real coordinates ``q`` (2N,), first-order form::
 
@@ -83,16 +83,17 @@ class TransientResult:
     [m]; ``support_xy`` (2, n) [m] or None (rigid supports); ``eccentricity_ratio`` (n,).
 
     Steady window = the last ``steady_revolutions`` revolutions integrated. ``*_amplitude`` [m]
-    are ``max |z - mean z|`` over it (DESIGN §5; 0 for rigid supports), refined between samples
+    are ``max |z - mean z|`` over it (docs/conventions.md; 0: rigid supports), refined between
+    samples
     by a parabola through the three samples around the maximum; ``max_eccentricity_ratio`` is
-    the largest ``eps`` in it. ``spectrum`` is the disk orbit's (:mod:`rjcalc.spectrum`);
+    the largest ``eps`` in it. ``spectrum`` is the disk orbit's (:mod:`rjcalc.transient.spectrum`);
     ``dominant_frequency_ratio`` is its largest peak / spin (signed: < 0 backward whirl);
     ``whirl_frequency_ratio`` the largest non-synchronous peak / spin (0 when the
     non-synchronous content is below ``SELF_EXCITED_AMPLITUDE * C`` rms);
     ``subsynchronous_fraction`` the share of the spectral *energy* with ``|nu| < 0.9 omega``;
     ``nonsynchronous_fraction`` the share outside ``|nu - k omega| <= 0.05 omega`` (k integer);
     ``steady_change`` how far the disk orbit still changes over the window
-    (:func:`~rjcalc.spectrum.orbit_change`, relative: ~1e-6 for a settled orbit).
+    (:func:`~rjcalc.transient.spectrum.orbit_change`, relative: ~1e-6 for a settled orbit).
 
     ``regime``: ``"near_contact"`` if the run stopped at ``eps = film.ECCENTRICITY_LIMIT`` (or a
     trial stage touched the wall); else ``"self_excited"`` if the non-synchronous share exceeds

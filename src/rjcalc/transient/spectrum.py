@@ -1,4 +1,4 @@
-"""What a sampled orbit says: spectrum, amplitude, trend (DESIGN.md §4 "Transient", §5).
+"""What a sampled orbit says: spectrum, amplitude, trend (docs/methods.md, docs/conventions.md).
 
 Spectrum: complex FFT of ``z = x + i y``.
 
@@ -15,7 +15,8 @@ Hann window (Grandke 1983, IEEE Trans. Instrum. Meas. 32, 350–355), exact for 
 Shares of the spectrum are shares of *energy* ``sum |X_k|^2``: by Parseval the windowed energy of
 a tone does not depend on where it falls between bins, whereas a sum of bin amplitudes does.
 
-Amplitude: the zero-to-peak radius ``max |z - mean z|`` of DESIGN §5 (:func:`orbit_amplitude`).
+Amplitude: the zero-to-peak radius ``max |z - mean z|`` (docs/conventions.md;
+:func:`orbit_amplitude`).
 Trend: whether the non-synchronous part of the motion grows or decays over a window
 (:func:`nonperiodic_trend`), which separates a self-excited whirl from a dying transient.
 """
