@@ -166,7 +166,7 @@ class Support:
         _require("support.damping", self.damping, nonnegative=True)
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True)
 class Layout:
     """Where each body sits among the complex coordinates of a :class:`System`.
 
@@ -182,6 +182,23 @@ class Layout:
     @property
     def n_real(self) -> int:
         return 2 * self.n_coords
+
+    @cached_property
+    def bearing_vector(self) -> np.ndarray:
+        """``b`` (N,): ``b . z = z_j - z_s`` over the complex coordinates (journal +1, sleeve
+        -1); the one selector of each bearing's relative motion (journal minus sleeve)."""
+        b = np.zeros(self.n_coords)
+        b[self.journal] = 1.0
+        if self.support is not None:
+            b[self.support] = -1.0
+        return b
+
+    @cached_property
+    def selection(self) -> np.ndarray:
+        """``B = b^T ⊗ I_2`` (2, 2N): ``B q = z_j - z_s`` in real form (:attr:`bearing_vector`).
+        ``B^T`` (times ``n``) puts the film force on the coordinates (``+n F`` on the journal,
+        ``-n F`` on the sleeve)."""
+        return np.kron(self.bearing_vector[None, :], np.eye(2))
 
 
 @dataclass(frozen=True)
@@ -297,26 +314,14 @@ class System:
         return force
 
     def relative(self, q: np.ndarray) -> np.ndarray:
-        """Journal minus sleeve, ``z_j - z_s``, in real form (2, ...) from coordinates (2N, ...)."""
-        j = self.layout.journal
-        rel = q[2 * j : 2 * j + 2]
-        if self.layout.support is not None:
-            s = self.layout.support
-            rel = rel - q[2 * s : 2 * s + 2]
-        return rel
+        """Journal minus sleeve, ``z_j - z_s``, in real form (2, ...) from coordinates (2N, ...):
+        ``B q`` with ``B`` = :attr:`Layout.selection`."""
+        return np.tensordot(self.layout.selection, q, axes=1)
 
     def film_to_coordinates(self, film_force: np.ndarray) -> np.ndarray:
-        """Generalised force (2N, ...) of the ``n`` bearings' film force ``F`` (2, ...) of one.
-
-        ``+n F`` on the journal coordinate, ``-n F`` on the support coordinate.
-        """
-        out = np.zeros((self.layout.n_real, *film_force.shape[1:]))
-        j = self.layout.journal
-        out[2 * j : 2 * j + 2] += self.n_bearings * film_force
-        if self.layout.support is not None:
-            s = self.layout.support
-            out[2 * s : 2 * s + 2] -= self.n_bearings * film_force
-        return out
+        """Generalised force (2N, ...) of the ``n`` bearings' film force ``F`` (2, ...) of one:
+        ``n B^T F`` (``+n F`` on the journal coordinate, ``-n F`` on the support coordinate)."""
+        return self.n_bearings * np.tensordot(self.layout.selection.T, film_force, axes=1)
 
     def natural_frequencies_rigid_bearings(self) -> np.ndarray:
         """Undamped natural frequencies [rad/s] with each journal locked to its sleeve, ascending.

@@ -332,11 +332,11 @@ def test_horizontal_rotor_and_bad_speeds_are_rejected():
 def centre_eigenvalues(system, omega):
     """Fixed-frame eigenvalues of the centred journal (no unbalance), assembled here.
 
-    At the centre the half film is not smooth (F_r ~ eps |eps|); film_coefficients'
-    Richardson combination is exact there (test_film), the small step is kept as margin."""
+    At the centre the half film is not smooth (F_r ~ eps |eps|); film_coefficients' centre
+    linearisation is exact there (test_film)."""
     mass, damping, stiffness = system.structure
     lay = system.layout
-    k_f, d_f = film_coefficients(BEARING, MU, 0.0, 0.0, 0.0, 0.0, omega, rel_step=1e-9)
+    k_f, d_f = film_coefficients(BEARING, MU, 0.0, 0.0, 0.0, 0.0, omega)
     i2 = np.eye(2)
     b = np.zeros((2 * lay.n_coords, 2))
     b[2 * lay.journal : 2 * lay.journal + 2] = i2

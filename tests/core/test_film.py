@@ -14,7 +14,7 @@ from scipy.integrate import cumulative_trapezoid, quad
 
 from rjcalc.errors import ContactError
 from rjcalc.film.forces import film_force, film_force_polar, force_scale, long_pressure
-from rjcalc.film.linearisation import film_coefficients
+from rjcalc.film.linearisation import CENTRE, film_coefficients, film_force_derivatives
 from rjcalc.model import FILM_MODELS, Bearing
 
 MU = 0.02239  # Pa s
@@ -242,3 +242,69 @@ def test_coefficients_vectorised_match_pointwise():
         ki, di = film_coefficients(b, MU, xs[i], ys[i], 0.0, 0.0, 500.0)
         assert_allclose(k[i], ki, rtol=1e-12, atol=1e-6)
         assert_allclose(d[i], di, rtol=1e-12, atol=1e-9)
+
+
+# --- the one linearisation: analytic derivatives against central differences -------------------
+
+
+def _random_states(count: int, seed: int, omega: float):
+    """States spread over eps in [0.02, 0.9], every angle, velocities up to ~0.1 C omega."""
+    rng = np.random.default_rng(seed)
+    radius, angle = C * rng.uniform(0.02, 0.9, count), rng.uniform(0.0, 2 * math.pi, count)
+    vx, vy = C * omega * rng.normal(0.0, 0.1, (2, count))
+    return radius * np.cos(angle), radius * np.sin(angle), vx, vy
+
+
+def _extrapolated_differences(b, x, y, vx, vy, omega, rel_step):
+    """``dF/dz``, ``dF/dv`` (n, 2, 2) by central differences at steps h and 2h combined as
+    ``(4 D(h) - D(2h))/3`` (Richardson, O(h^4) on smooth forces), h = rel_step C (C omega)."""
+    state = [x, y, vx, vy]
+    columns = []
+    for k in range(4):
+        h = rel_step * C * (1.0 if k < 2 else omega)
+
+        def slope(step, k=k):
+            plus, minus = list(state), list(state)
+            plus[k], minus[k] = state[k] + step, state[k] - step
+            f_plus = np.array(film_force(b, MU, *plus, omega))
+            f_minus = np.array(film_force(b, MU, *minus, omega))
+            return (f_plus - f_minus) / (2 * step)
+
+        columns.append((4 * slope(h) - slope(2 * h)) / 3)
+    jac = np.moveaxis(np.array(columns), (0, 1), (-1, -2))  # (n, 2 force, 4 state)
+    return jac[..., :2], jac[..., 2:]
+
+
+@pytest.mark.parametrize(
+    ("model", "rtol"),
+    [("short_half", 1e-9), ("short_full", 1e-9), ("long_full", 1e-9), ("long_half", 1e-6)],
+)
+def test_film_derivatives_match_central_differences(model, rtol):
+    # Analytic models: the reference's own error is truncation O(h^4) ~ 1e-16 plus rounding
+    # ~1e-16/h ~ 1e-12 (h = 1e-4 C), observed agreement ~3e-11 of each state's largest entry;
+    # rtol 1e-9 leaves margin. long_half is itself differenced (FD_STEP policy, median 1e-10)
+    # and at states of nearly pure squeeze its clipped force is a small difference of large
+    # integrals (rounding ~1e-16 of those): observed up to 1.1e-7 there, rtol 1e-6.
+    b, omega = bearing(model), 500.0
+    x, y, vx, vy = _random_states(300, 7, omega)
+    force, d_dz, d_dv = film_force_derivatives(b, MU, x, y, vx, vy, omega)
+    assert_allclose(force, np.array(film_force(b, MU, x, y, vx, vy, omega)), rtol=0, atol=0)
+    ref_z, ref_v = _extrapolated_differences(b, x, y, vx, vy, omega, 1e-4)
+    scale_z = np.max(np.abs(ref_z), axis=(1, 2))[:, None, None]
+    scale_v = np.max(np.abs(ref_v), axis=(1, 2))[:, None, None]
+    assert np.max(np.abs(d_dz - ref_z) / scale_z) < rtol
+    assert np.max(np.abs(d_dv - ref_v) / scale_v) < rtol
+
+
+@pytest.mark.parametrize("model", ["short_half", "short_full", "long_full"])
+def test_film_derivatives_near_the_centre_join_the_centre_linearisation(model):
+    # Below CENTRE the exact centre linearisation; just above it the general formula. The full
+    # films are smooth (agreement to rounding), the short half film's derivatives move by
+    # O(eps) (~2.5 eps of the largest entry). long_half is left out: its Gümbel anchor makes
+    # dF/dv depend on the direction of approach at the centre (no linearisation there).
+    b, omega = bearing(model), 300.0
+    eps = np.array([0.0, 0.5 * CENTRE, 2.0 * CENTRE, 1e-6])
+    _, d_dz, d_dv = film_force_derivatives(b, MU, eps * C, 0.0, 0.0, 0.0, omega)
+    tol = 1e-5 if model == "short_half" else 1e-9
+    assert_allclose(d_dz, np.broadcast_to(d_dz[0], d_dz.shape), atol=tol * np.abs(d_dz[0]).max())
+    assert_allclose(d_dv, np.broadcast_to(d_dv[0], d_dv.shape), atol=tol * np.abs(d_dv[0]).max())

@@ -21,12 +21,11 @@ from rjcalc.errors import ContactError, InputError
 from rjcalc.film import forces
 from rjcalc.linear import equilibrium
 from rjcalc.linear.equilibrium import bearing_point, static_film
+from rjcalc.linear.reduction import first_order_matrix
 from rjcalc.linear.stability import (
-    film_selection,
     linear_system,
     modes,
     stability_map,
-    state_matrix,
     threshold_speed,
 )
 from rjcalc.model import STANDARD_GRAVITY, Bearing, Rotor, Support, System
@@ -313,8 +312,9 @@ def test_stiff_film_recovers_rigid_bearing_frequencies():
         orientation="horizontal",
     )
     spring = 1e6 * 5e5 * np.eye(2)
-    _, damping, stiffness = linear_system(system, spring, np.zeros((2, 2)))
-    values = np.linalg.eigvals(state_matrix(system, damping, stiffness))[0]
+    values = np.linalg.eigvals(
+        first_order_matrix(*linear_system(system, spring, np.zeros((2, 2))))
+    )[0]
     assert_allclose(values.real, 0.0, atol=1e-9 * np.abs(values).max())
     frequencies = np.unique(np.round(np.abs(values.imag), 6))
     expected = system.natural_frequencies_rigid_bearings()
@@ -344,13 +344,13 @@ def test_reduction_matches_descriptor_pencil():
     finite = np.abs(beta) > 1e-12 * np.abs(alpha)
     reference = alpha[finite] / beta[finite]
     assert (~finite).sum() == 2  # one infinite eigenvalue per massless coordinate (x, y)
-    reduced = np.linalg.eigvals(state_matrix(system, damping, stiffness))[0]
+    reduced = np.linalg.eigvals(first_order_matrix(mass, damping, stiffness))[0]
     assert reduced.size == reference.size
     # match each reference eigenvalue to its nearest reduced one (well separated spectrum)
     nearest = reduced[np.argmin(np.abs(reduced[:, None] - reference[None]), axis=0)]
     assert_allclose(nearest, reference, rtol=1e-8, atol=1e-8 * np.abs(reference).max())
     assert np.unique(np.round(nearest, 3)).size == reference.size  # a one-to-one matching
-    assert film_selection(system).shape == (2, size)
+    assert system.layout.selection.shape == (2, size)
 
 
 def test_massless_journal_is_the_limit_of_light_journals():

@@ -51,22 +51,15 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import InputError
-from ..film.forces import (
-    film_force,
-    film_force_polar,
-)
-from ..model import FILM_MODELS, Bearing, System
+from ..film.forces import film_force_polar
+from ..film.linearisation import film_coefficients
+from ..linear.rotating import orbit_film_coefficients, rotating_frame_matrix
+from ..model import FILM_MODELS, Bearing, Layout, System
 
 #: The paper's film model for eq. (9): infinitely long bearing, Gümbel half film.
 PAPER_FILM_MODEL = "long_half"
 #: Parameter points on the whirl branch, ``chi = ECCENTRICITY_LIMIT t^2``, t uniform in (0, 1].
 BRANCH_POINTS = 1500
-#: Eccentricity ratio at which the centred-journal limit ``F / chi`` is evaluated; the error of the
-#: linear coefficient is O(chi^2) = 1e-12 relative.
-_LINEAR_CHI = 1e-6
-#: Step of the finite-difference film Jacobian relative to the orbit radius (central differences:
-#: truncation ~1e-10, round-off ~1e-16/1e-5 = 1e-11 relative).
-_JACOBIAN_STEP = 1e-5
 #: An eigenvalue counts as unstable when its real part exceeds this many times the computed
 #: phase-mode eigenvalue (its exact value is 0: the computed one measures the numerical error) ...
 _NEUTRAL_MARGIN = 10.0
@@ -80,7 +73,8 @@ _SPEED_RTOL = (
 )
 _BRACKET_ULPS = 4.0  # a bracket this many ulp wide in chi has converged
 _FLAT_RTOL = 1e-12  # relative change in spin below which a branch step counts as flat
-_J = np.array([[0.0, -1.0], [1.0, 0.0]])  # multiplication by i in real 2-vectors
+#: Coordinates of the eq. (9) model: rotor ``z2`` (0), massless journal ``z3`` (1), rigid bearings.
+_LAYOUT = Layout(n_coords=2, disk=0, journal=1, support=None)
 
 
 # --- eqs. (11) and (12) --------------------------------------------------------------------------
@@ -400,10 +394,11 @@ def centred_film_coefficient(model: EquivalentModel) -> float:
     circular orbits, i.e. the linear film ``F = i k_t omega z - 2 k_t z'`` (cross-coupled
     stiffness ``k_t omega``, damping ``2 k_t``). Long half film: ``3 pi mu R^3 L / C^3``.
     Radial force is O(chi^2) at the centre for half films and zero on circular orbits for full
-    films, so this is the whole linear part along circular (modal) motions.
+    films, so this is the whole linear part along circular (modal) motions. It is ``K_xy`` of
+    the one film linearisation (:func:`rjcalc.film.film_coefficients`) at the centre, unit spin.
     """
-    _, f_t = film_force_polar(model.bearing, model.viscosity, _LINEAR_CHI, 0.0, 0.0, 1.0)
-    return float(f_t / (_LINEAR_CHI * model.bearing.radial_clearance))
+    stiffness, _ = film_coefficients(model.bearing, model.viscosity, 0.0, 0.0, 0.0, 0.0, 1.0)
+    return float(stiffness[0, 1])
 
 
 def centred_eigenvalues(model: EquivalentModel, speeds) -> np.ndarray:
@@ -412,9 +407,12 @@ def centred_eigenvalues(model: EquivalentModel, speeds) -> np.ndarray:
     Massless journal, film ``F = i k_t omega z - 2 k_t z'`` (:func:`centred_film_coefficient`):
     ``m s^2 (S + B) + S B = 0`` with ``S = c + k1 s``, ``B = n k_t (2 s - i omega)``, a complex
     cubic (isotropic system: ``Im s > 0`` forward, ``< 0`` backward modes), solved as the
-    eigenvalues of its companion matrices. Exact for full films (linear at the centre); a half
-    film has no linearisation at the centre (its force is only positively homogeneous), so there
-    the cubic is exact for neutral circular modes, i.e. at the onset, and a model elsewhere.
+    eigenvalues of its companion matrices. It is the complex form of
+    :func:`rjcalc.linear.rotating.rotating_frame_matrix` at ``frame = 0`` with the centred film
+    (whose real eigenvalues are these and their conjugates; tested). Exact for full films
+    (linear at the centre); a half film has no linearisation at the centre (its force is only
+    positively homogeneous), so there the cubic is exact for neutral circular modes, i.e. at the
+    onset, and a model elsewhere.
     """
     w = np.atleast_1d(np.asarray(speeds, float))
     m, c, k1, n = model.mass, model.stiffness, model.damping, model.count
@@ -456,28 +454,12 @@ def synchronous_response(model: EquivalentModel, speeds):
 # --- whirl-orbit stability -----------------------------------------------------------------------
 
 
-def _film_jacobians(model: EquivalentModel, orbits: WhirlOrbits):
-    """``dF/dq`` and ``dF/dq'`` (k, 2, 2) of one bearing at the orbits, by central differences.
-
-    The half-film force is positively homogeneous in ``(eps w, 2 eps')``, ``w = omega - 2 phi'``,
-    and bends on the scale ``eps |w|``, which is small near contact (whirl ratio -> 1/2). A step
-    must stay small on that scale: velocity steps ``h delta chi |w|`` and position steps
-    ``h delta chi min(1, |w|/Omega)`` (a tangential shift turns the orbit velocity ``Omega delta
-    chi`` into a radial rate).
-    """
-    delta = model.bearing.radial_clearance
-    chi = orbits.chi
-    state = np.stack([delta * chi, 0 * chi, 0 * chi, orbits.whirl * delta * chi])  # x y vx vy
-    rate = np.abs(orbits.speed - 2.0 * orbits.whirl)
-    position = np.minimum(1.0, rate / orbits.whirl)
-    scale = np.stack([position, position, rate, rate])
-    steps = _JACOBIAN_STEP * delta * chi * scale  # (4 components, k)
-    eye = np.eye(4)[:, :, None]
-    both = np.concatenate([state + eye * steps, state - eye * steps])  # (8 directions, 4, k)
-    fx, fy = film_force(model.bearing, model.viscosity, *both.transpose(1, 0, 2), orbits.speed)
-    jac = np.stack([fx[:4] - fx[4:], fy[:4] - fy[4:]]) / (2.0 * steps)  # (2 forces, 4, k)
-    jac = jac.transpose(2, 0, 1)
-    return jac[:, :, :2], jac[:, :, 2:]
+def structure(model: EquivalentModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(M, C, K)`` (2, 2) of eq. (9) per complex coordinate ``[z2, z3]`` (rotor, massless
+    journal): ``M = diag(m, 0)``, ``C = k1 [[1, -1], [-1, 1]]``, ``K = c [[1, -1], [-1, 1]]``
+    [kg, N s/m, N/m], the film ``+n F`` acting on the journal (rigid bearings)."""
+    link = np.array([[1.0, -1.0], [-1.0, 1.0]])
+    return np.diag([model.mass, 0.0]), model.damping * link, model.stiffness * link
 
 
 def whirl_eigenvalues(model: EquivalentModel, orbits: WhirlOrbits) -> np.ndarray:
@@ -511,25 +493,15 @@ def rotating_eigenvalues(model: EquivalentModel, orbits: WhirlOrbits) -> np.ndar
         m (u'' + 2 Omega J u' - Omega^2 u) + c (u - v) + k1 (u' - v' + Omega J (u - v)) = 0
         c (u - v) + k1 (u' - v' + Omega J (u - v)) + n F(v, v' + Omega J v) = 0
 
-    (``J`` = rotation by 90°, ``v`` the massless journal). State ``[du, du', dv]`` (6); the
-    orbit's phase (``du = J u``, ``dv = J v``) is a neutral mode, taken as the eigenvalue of
-    smallest modulus.
+    (``J`` = rotation by 90°, ``v`` the massless journal): the rotating-frame linearisation
+    :func:`rjcalc.linear.rotating.rotating_frame_matrix` of :func:`structure`, with the film
+    coefficients at the orbit (:func:`rjcalc.linear.rotating.orbit_film_coefficients`). State
+    ``[du, dv, du']`` (6); the orbit's phase (``du = J u``, ``dv = J v``) is a neutral mode,
+    taken as the eigenvalue of smallest modulus.
     """
-    f_q, f_v = _film_jacobians(model, orbits)
-    k = orbits.chi.size
-    m, c, k1, n = model.mass, model.stiffness, model.damping, model.count
-    om = orbits.whirl[:, None, None]
-    eye = np.eye(2)
-    spring = c * eye + k1 * om * _J  # acts on (u - v)
-    film = n * (f_q + f_v @ (om * _J))
-    g_inv = np.linalg.inv(k1 * eye - n * f_v)
-    v_rows = g_inv @ np.concatenate(
-        [spring, np.broadcast_to(k1 * eye, (k, 2, 2)), film - spring], axis=2
+    k_f, d_f = orbit_film_coefficients(
+        model.bearing, model.viscosity, orbits.chi, orbits.whirl, orbits.speed
     )
-    inertia = np.concatenate(
-        np.broadcast_arrays(om**2 * eye, -2.0 * om * _J, film / m), axis=2
-    )  # m u'' = m Omega^2 u - 2 m Omega J u' + film terms
-    p_rows = inertia + (n / m) * f_v @ v_rows
-    u_rows = np.broadcast_to(np.concatenate([0 * eye, eye, 0 * eye], axis=1), (k, 2, 6))
-    eig = np.linalg.eigvals(np.concatenate([u_rows, p_rows, v_rows], axis=1))
+    matrix = rotating_frame_matrix(structure(model), _LAYOUT, model.count, k_f, d_f, orbits.whirl)
+    eig = np.linalg.eigvals(matrix)
     return np.take_along_axis(eig, np.argsort(np.abs(eig), axis=1), axis=1)

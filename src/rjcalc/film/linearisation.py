@@ -1,42 +1,221 @@
-"""The one linearisation of the film force: its stiffness and damping at any state.
+"""The one linearisation of the film force: ``F`` and its derivatives at any state.
 
-``F(z + dz, z' + dz') ~ F - K dz - D dz'`` per bearing, ``K = -dF/dz`` [N/m] and ``D = -dF/dz'``
-[N s/m] (2, 2) in the axes of :mod:`rjcalc.film.forces` (x horizontal, y up). Every analysis
-that needs the film's derivatives asks this module (the equilibrium coefficients, the linear
-stability, the rotating-frame linearisation of circular orbits, the harmonic-balance and
-transient Jacobians, the paper's estimator), so that there is one finite-difference policy.
+Every analysis that needs the film's derivatives asks this module: the equilibrium coefficients,
+the linear stability, the rotating-frame linearisation of circular orbits (exact method and the
+paper's estimator), the harmonic-balance (AFT) and transient Jacobians and the massless-journal
+velocity Newton iteration.
+
+Chain rule (all models). :mod:`rjcalc.film.forces` writes the force of one bearing as
+``F = S (f_r e_r + f_t e_t)``, ``S`` the force scale [N s], with dimensionless ``f_r, f_t`` of
+``(eps, a, b)``, ``a = eps omega - 2 v.e_t``, ``b = 2 v.e_r`` (``z = (x, y)/C``, ``v = (vx, vy)/C``
+[1/s], ``eps = |z|``, ``e_t = J e_r``). Differentiating ``e_r`` (``de_r/dz = e_t e_t^T/eps``),
+``a`` (``da/dz = omega e_r^T + b e_t^T/eps``, ``da/dv = -2 e_t^T``) and ``b``
+(``db/dz = (omega - a/eps) e_t^T``, ``db/dv = 2 e_r^T``) gives, in the polar basis
+(rows: force along ``e_r, e_t``; columns: motion along ``e_r, e_t``)::
+
+    dF/dz = (S/C) [[f_r,eps + omega f_r,a,  (b f_r,a + (eps omega - a) f_r,b - f_t)/eps],
+                   [f_t,eps + omega f_t,a,  (b f_t,a + (eps omega - a) f_t,b + f_r)/eps]]
+    dF/dv = (S/C) [[2 f_r,b, -2 f_r,a],
+                   [2 f_t,b, -2 f_t,a]]
+
+turned to Cartesian axes by ``Q = [e_r e_t]`` (``Q P Q^T``). Units: ``dF/dz`` [N/m], ``dF/dv``
+[N s/m].
+
+Polar partials:
+
+* ``short_half``, ``short_full`` (Ocvirk): ``f_r = (a I_sc - b I_cc)/2``,
+  ``f_t = (a I_ss - b I_sc)/2`` (:func:`rjcalc.film.forces._short`), so ``f_r,a = I_sc/2``,
+  ``f_r,b = -I_cc/2``, ``f_t,a = I_ss/2``, ``f_t,b = -I_sc/2``: **analytic**. The half film's
+  ends ``theta_1, theta_1 + pi`` (``theta_1 = atan2(b, a)``) move with ``(a, b)``, but the
+  pressure vanishes there, so the boundary terms drop. ``I_fg,eps`` is the derivative of the
+  Sommerfeld antiderivatives ``A(gamma(theta, eps), eps)`` at fixed ``theta``:
+  ``dA/deps = dA/deps|_gamma - f g sin(theta) / ((1 - eps^2)(1 + eps cos theta)^3)``
+  (from ``dgamma/dtheta = sqrt(1 - eps^2)/(1 + eps cos theta)`` and
+  ``dgamma/deps = -sin(theta)/((1 + eps cos theta) sqrt(1 - eps^2))``); the full film uses the
+  closed forms ``I_ss = pi/q^(3/2)``, ``I_cc = pi (1 + 2 eps^2)/q^(5/2)``, ``I_sc = 0``
+  (``q = 1 - eps^2``).
+* ``long_full`` (Sommerfeld): ``f_r = -6 pi b/q^(3/2)``, ``f_t = 12 pi a/((2 + eps^2) q^(1/2))``:
+  **analytic**.
+* ``long_half`` (Gümbel): its film end is a root of the pressure with no closed form, so its
+  polar partials are taken by the one finite-difference policy, :data:`FD_STEP`: central
+  differences in the polar variables, steps ``min(FD_STEP (1 - eps), eps/2)`` in ``eps`` (the
+  force grows on the scale ``1 - eps`` near the wall; ``eps`` stays positive) and
+  ``FD_STEP hypot(a, b)`` in ``a`` and ``b`` (the force is positively homogeneous of degree 1
+  in ``(a, b)``: this is its own scale, small near contact where the whirl ratio tends to 1/2;
+  the centre and circular orbits need no special steps). Error ``O(FD_STEP^2) ~ 1e-10`` relative
+  (truncation), rounding ``~1e-16/FD_STEP ~ 1e-11``.
+
+The centre (``eps < CENTRE``, where the ``1/eps`` column above would cancel to rounding) takes
+the exact centre linearisation ``dF/dz = (S/C) k omega J``, ``dF/dv = -(S/C) 2 k I`` with
+``k = f_t(0, 1, 0)`` (``pi/4`` short half, ``pi/2`` short full, ``3 pi`` long half, ``6 pi``
+long full): exact for the full films at any velocity; the half films' radial force is
+``eps |eps|``-like there (no direct stiffness, physics.md §3), the formula is their derivative
+at rest, and within ``O(eps)`` of it nearby. References: Friswell, Penny, Garvey & Lees,
+*Dynamics of Rotating Machines* (CUP 2010), §5.5 (the short-bearing coefficients this
+reproduces); Childs, *Turbomachinery Rotordynamics* (Wiley 1993), ch. 3.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..model import Bearing
-from .forces import film_force
+from ..errors import InputError
+from ..model import FILM_MODELS, Bearing
+from .forces import _MODELS, _antiderivatives, _polar_state, force_scale, sommerfeld_angle
+
+#: Relative step of the one finite-difference policy (the ``long_half`` polar partials).
+FD_STEP = 1e-5
+#: Below this eccentricity ratio the centre linearisation is used (its error there, O(eps) for
+#: the half films, matches the rounding ~1e-16/eps of the general formula).
+CENTRE = 1e-8
+
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])  # multiplication by i in real form (x, y)
 
 
-def film_coefficients(bearing: Bearing, viscosity: float, x, y, vx, vy, omega, rel_step=1e-6):
+# --- polar partials ----------------------------------------------------------------------------
+
+
+def _eps_derivatives(theta: np.ndarray, eps: np.ndarray) -> dict[str, np.ndarray]:
+    """``d/deps`` at fixed ``theta`` of the antiderivatives ``"ss"``, ``"sc"``, ``"cc"`` of
+    :func:`rjcalc.film.forces._antiderivatives` (module docstring)."""
+    gamma = sommerfeld_angle(theta, eps)
+    q = 1.0 - eps**2
+    sg, cg, s2 = np.sin(gamma), np.cos(gamma), np.sin(2.0 * gamma)
+    half_plus = 0.5 * gamma + 0.25 * s2
+    s, c = np.sin(theta), np.cos(theta)
+    boundary = s / ((1.0 + eps * c) ** 3 * q)  # times f g: the moving-gamma term
+    return {
+        "ss": (0.5 * gamma - 0.25 * s2) * 3.0 * eps / q**2.5 - s * s * boundary,
+        "sc": cg / q**2 + (0.5 * sg**2 + eps * cg) * 4.0 * eps / q**3 - s * c * boundary,
+        "cc": (2.0 * eps * gamma - 2.0 * sg) / q**2.5
+        + (half_plus - 2.0 * eps * sg + eps**2 * gamma) * 5.0 * eps / q**3.5
+        - c * c * boundary,
+    }
+
+
+def _short_partials(eps, a, b, half: bool):
+    """``(f_r, f_t)`` and the partials ``((f_r,eps, f_r,a, f_r,b), (f_t,eps, f_t,a, f_t,b))``."""
+    q = 1.0 - eps**2
+    if half:
+        lo = np.arctan2(b, a)
+        hi = lo + np.pi
+        upper = _antiderivatives(sommerfeld_angle(hi, eps), eps)
+        lower = _antiderivatives(sommerfeld_angle(lo, eps), eps)
+        i_ss, i_sc, i_cc = (upper[k] - lower[k] for k in ("ss", "sc", "cc"))
+        d_hi, d_lo = _eps_derivatives(hi, eps), _eps_derivatives(lo, eps)
+        di_ss, di_sc, di_cc = (d_hi[k] - d_lo[k] for k in ("ss", "sc", "cc"))
+    else:
+        i_ss = np.pi / q**1.5
+        i_sc = np.zeros_like(eps)
+        i_cc = np.pi * (1.0 + 2.0 * eps**2) / q**2.5
+        di_ss = 3.0 * np.pi * eps / q**2.5
+        di_sc = i_sc
+        di_cc = np.pi * (4.0 * eps / q**2.5 + 5.0 * eps * (1.0 + 2.0 * eps**2) / q**3.5)
+    f_r, f_t = 0.5 * (a * i_sc - b * i_cc), 0.5 * (a * i_ss - b * i_sc)
+    radial = (0.5 * (a * di_sc - b * di_cc), 0.5 * i_sc, -0.5 * i_cc)
+    tangential = (0.5 * (a * di_ss - b * di_sc), 0.5 * i_ss, -0.5 * i_sc)
+    return f_r, f_t, radial, tangential
+
+
+def _long_full_partials(eps, a, b):
+    q = 1.0 - eps**2
+    g = 12.0 * np.pi / ((2.0 + eps**2) * np.sqrt(q))  # f_t = g a
+    dg = g * (eps / q - 2.0 * eps / (2.0 + eps**2))
+    f_r, f_t = -6.0 * np.pi * b / q**1.5, 12.0 * np.pi * a / ((2.0 + eps**2) * np.sqrt(q))
+    radial = (-18.0 * np.pi * b * eps / q**2.5, np.zeros_like(eps), -6.0 * np.pi / q**1.5)
+    return f_r, f_t, radial, (dg * a, g, np.zeros_like(eps))
+
+
+def _fd_partials(model: str, eps, a, b):
+    """Central differences of the polar force in ``(eps, a, b)`` (:data:`FD_STEP` policy)."""
+    r = np.hypot(a, b)
+    steps = np.stack([np.minimum(FD_STEP * (1.0 - eps), 0.5 * eps), FD_STEP * r, FD_STEP * r])
+    steps = np.where(steps > 0.0, steps, FD_STEP)
+    base = np.stack([eps, a, b])
+    unit = np.eye(3).reshape(3, 3, *([1] * eps.ndim))
+    probes = np.concatenate([base[None], base + unit * steps, base - unit * steps])  # (7, 3, ...)
+    f_r, f_t = _MODELS[model](*np.moveaxis(probes, 1, 0))
+    d_r = (f_r[1:4] - f_r[4:]) / (2.0 * steps)
+    d_t = (f_t[1:4] - f_t[4:]) / (2.0 * steps)
+    return f_r[0], f_t[0], tuple(d_r), tuple(d_t)
+
+
+def _partials(model: str, eps, a, b):
+    if model == "short_half":
+        return _short_partials(eps, a, b, half=True)
+    if model == "short_full":
+        return _short_partials(eps, a, b, half=False)
+    if model == "long_full":
+        return _long_full_partials(eps, a, b)
+    return _fd_partials(model, eps, a, b)
+
+
+# --- the linearisation ---------------------------------------------------------------------------
+
+
+def film_force_derivatives(
+    bearing: Bearing, viscosity: float, x, y, vx, vy, omega
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Film force of one bearing and its derivatives at any states, vectorised.
+
+    Parameters
+    ----------
+    bearing, viscosity : the bearing and the oil's dynamic viscosity ``mu`` [Pa s].
+    x, y : array_like, journal centre relative to the sleeve centre [m].
+    vx, vy : array_like, its velocity [m/s].
+    omega : float or array_like, spin [rad/s]. All broadcast together to a shape ``(...)``.
+
+    Returns
+    -------
+    force : (2, ...) ``(F_x, F_y)`` [N], equal to :func:`rjcalc.film.film_force`.
+    d_dz : (..., 2, 2) ``dF_i/dz_j`` [N/m] (``z = (x, y)``).
+    d_dv : (..., 2, 2) ``dF_i/dv_j`` [N s/m] (``v = (vx, vy)``).
+
+    Analytic for ``short_half``, ``short_full`` and ``long_full``; ``long_half`` by the
+    :data:`FD_STEP` policy (module docstring). Raises
+    :class:`~rjcalc.errors.ContactError` where ``eps >= 1``.
+    """
+    model = bearing.film_model
+    if model not in FILM_MODELS:
+        raise InputError("bearing.film_model", f"must be one of {FILM_MODELS}")
+    c = bearing.radial_clearance
+    eps, ur, ut, a, b = _polar_state(x, y, vx, vy, omega, c)
+    eps, ur, ut, a, b, omega = np.broadcast_arrays(eps, ur, ut, a, b, np.asarray(omega, float))
+    f_r, f_t, (r_e, r_a, r_b), (t_e, t_a, t_b) = _partials(model, eps, a, b)
+    scale = force_scale(bearing, viscosity)
+    force = scale * np.stack([f_r * ur - f_t * ut, f_r * ut + f_t * ur])
+    centre = eps < CENTRE
+    safe = np.where(centre, 1.0, eps)
+    lever = eps * omega - a
+    polar_z = np.stack(
+        [
+            np.stack([r_e + omega * r_a, (b * r_a + lever * r_b - f_t) / safe], -1),
+            np.stack([t_e + omega * t_a, (b * t_a + lever * t_b + f_r) / safe], -1),
+        ],
+        -2,
+    )
+    polar_v = 2.0 * np.stack([np.stack([r_b, -r_a], -1), np.stack([t_b, -t_a], -1)], -2)
+    turn = np.stack([np.stack([ur, -ut], -1), np.stack([ut, ur], -1)], -2)
+    turn_t = np.swapaxes(turn, -1, -2)
+    factor = scale / c
+    d_dz = factor * (turn @ polar_z @ turn_t)
+    d_dv = factor * (turn @ polar_v @ turn_t)
+    if np.any(centre):
+        k = float(_MODELS[model](np.zeros(1), np.ones(1), np.zeros(1))[1][0])
+        d_dz = np.where(centre[..., None, None], factor * k * omega[..., None, None] * _J, d_dz)
+        d_dv = np.where(centre[..., None, None], -2.0 * factor * k * np.eye(2), d_dv)
+    return force, d_dz, d_dv
+
+
+def film_coefficients(
+    bearing: Bearing, viscosity: float, x, y, vx, vy, omega
+) -> tuple[np.ndarray, np.ndarray]:
     """Linearised film: stiffness ``K`` [N/m] and damping ``D`` [N s/m], each (..., 2, 2).
 
-    ``F(z + dz, z' + dz') ~ F - K dz - D dz'``, i.e. ``K_ij = -dF_i/dz_j``, ``D_ij = -dF_i/dz'_j``
-    (axes x, y of the state), for states broadcast from ``x, y, vx, vy`` (and ``omega``) in one
-    vectorised film call. Central differences with steps ``h = rel_step * C`` in displacement
-    and ``h * max(|omega|, 1)`` in velocity, at ``h`` and ``2h`` combined as ``2 D(h) - D(2h)``
-    (Richardson): the half films' radial force is ``x|x|``-like at the centre, where a plain
-    central difference leaves an error ``O(h)``; the combination is exact there and ``O(h^2)``
-    elsewhere. Verified against the closed-form coefficients (Friswell et al. 2010, §5.5).
+    ``F(z + dz, z' + dz') ~ F - K dz - D dz'``, i.e. ``K_ij = -dF_i/dz_j``,
+    ``D_ij = -dF_i/dz'_j`` (axes x, y of the state), from :func:`film_force_derivatives` for
+    states broadcast from ``x, y, vx, vy`` (and ``omega``). Verified against the closed-form
+    coefficients of the short bearing (Friswell et al. 2010, §5.5).
     """
-    c = bearing.radial_clearance
-    state = np.stack(np.broadcast_arrays(*(np.asarray(v, float) for v in (x, y, vx, vy))))
-    h_q = rel_step * c
-    h_v = h_q * max(float(np.max(np.abs(omega))), 1.0)
-    steps = np.array([h_q, h_q, h_v, h_v]).reshape(4, 1, *([1] * (state.ndim - 1)))
-    unit = np.eye(4).reshape(4, 4, *([1] * (state.ndim - 1)))
-    shifted = np.concatenate([state[None] + k * steps * unit for k in (1.0, -1.0, 2.0, -2.0)])
-    fx, fy = film_force(bearing, viscosity, *np.moveaxis(shifted, 1, 0), omega)
-    force = np.stack([fx, fy]).reshape(2, 4, 4, *state.shape[1:])  # (comp, shift, var, ...)
-    steps = steps[:, 0]
-    slope_h = (force[:, 0] - force[:, 1]) / (2.0 * steps)
-    slope_2h = (force[:, 2] - force[:, 3]) / (4.0 * steps)
-    jac = np.moveaxis(-(2.0 * slope_h - slope_2h), (0, 1), (-2, -1))  # (..., 2, 4)
-    return jac[..., :2], jac[..., 2:]
+    _, d_dz, d_dv = film_force_derivatives(bearing, viscosity, x, y, vx, vy, omega)
+    return -d_dz, -d_dv

@@ -11,9 +11,8 @@ nonlinear force evaluated at every sample in one vectorised call, DFT back to co
 With ``N >= 2H + 1`` the DFT inverts the synthesis exactly on trigonometric polynomials of
 degree ``H``; a larger ``N`` limits aliasing of the film force's higher harmonics.
 
-The film force's Jacobian at each sample is taken by central differences, vectorised over all
-samples (one call of :func:`rjcalc.film.film_force` for the force and its eight perturbations):
-``film.film_coefficients`` does the same per point and would be far slower here.
+The film force and its Jacobian at every sample come from the one film linearisation
+(:func:`rjcalc.film.linearisation.film_force_derivatives`, vectorised over the samples).
 
 Orbit measures (amplitudes, eccentricity; DESIGN §5) are evaluated from the coefficients on a
 fine grid (:func:`orbit_measures`).
@@ -28,12 +27,9 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import InputError
-from ..film.forces import film_force
+from ..film.linearisation import film_force_derivatives
 from ..model import Bearing, System
 
-#: Relative step of the central differences of the film force (displacement step ``h C``,
-#: velocity step ``h C omega``): truncation ``O(h^2)`` ~ 1e-12, rounding ~ 1e-16/h ~ 1e-10.
-FILM_JACOBIAN_STEP = 1e-6
 AMPLITUDE_GRID = 512  # samples per period to locate the maximum of |z - mean z|
 
 
@@ -113,24 +109,10 @@ def film_force_and_jacobian(
     Returns
     -------
     force : (2, N) ``(F_x, F_y)`` [N].
-    d_force_dz, d_force_dv : (N, 2, 2) ``dF_i/dz_j`` [N/m] and ``dF_i/dv_j`` [N s/m], central
-        differences with steps ``FILM_JACOBIAN_STEP * C`` and ``FILM_JACOBIAN_STEP * C omega``.
+    d_force_dz, d_force_dv : (N, 2, 2) ``dF_i/dz_j`` [N/m] and ``dF_i/dv_j`` [N s/m], from
+        :func:`rjcalc.film.linearisation.film_force_derivatives` (the one linearisation).
     """
-    n = z.shape[1]
-    h_z = FILM_JACOBIAN_STEP * bearing.radial_clearance
-    h_v = h_z * max(abs(omega), 1.0)
-    state = np.concatenate((z, v))  # (4, N)
-    steps = np.array([h_z, h_z, h_v, h_v])
-    # stack: base, then +h and -h for each of the 4 state components: (4, 9, N)
-    offsets = np.zeros((4, 9))
-    offsets[np.arange(4), 1 + 2 * np.arange(4)] = steps
-    offsets[np.arange(4), 2 + 2 * np.arange(4)] = -steps
-    trial = state[:, None, :] + offsets[:, :, None]
-    fx, fy = film_force(bearing, viscosity, *trial.reshape(4, 9 * n), omega)
-    forces = np.stack((fx, fy)).reshape(2, 9, n)
-    diff = (forces[:, 1::2] - forces[:, 2::2]) / (2.0 * steps[None, :, None])  # (2, 4, N)
-    jac = np.moveaxis(diff, 2, 0)  # (N, 2 force, 4 state)
-    return forces[:, 0], jac[:, :, :2], jac[:, :, 2:]
+    return film_force_derivatives(bearing, viscosity, z[0], z[1], v[0], v[1], omega)
 
 
 def default_samples(harmonics: int) -> int:

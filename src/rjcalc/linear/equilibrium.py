@@ -11,10 +11,11 @@ and, with the journal at rest, linear in ``omega`` (``F = omega F1(eps, phi)``),
   so the journal sits at ``z = eps C (sin psi, -cos psi)`` (below the centre, displaced in the
   sense of rotation).
 
-The linear coefficients ``K``, ``D`` (``F ~ F0 - K dz - D dz'``, axes x horizontal, y up) come from
-central differences of the nonlinear force (:func:`static_film`): computed with the journal on
-the +x axis and turned onto the line of centres (isotropy), at unit spin (``K ~ omega``, ``D``
-independent of ``omega``), for many eccentricities in one vectorised film evaluation.
+The linear coefficients ``K``, ``D`` (``F ~ F0 - K dz - D dz'``, axes x horizontal, y up) come
+from the one film linearisation (:mod:`rjcalc.film.linearisation`; :func:`static_film`):
+computed with the journal on the +x axis and turned onto the line of centres (isotropy), at unit
+spin (``K ~ omega``, ``D`` independent of ``omega``), for many eccentricities in one vectorised
+call.
 
 References: Friswell, Penny, Garvey & Lees, *Dynamics of Rotating Machines* (CUP 2010), §5.5;
 Childs, *Turbomachinery Rotordynamics* (Wiley 1993), ch. 3; Hamrock, Schmid & Jacobson,
@@ -38,9 +39,6 @@ from ..film.forces import (
 from ..film.linearisation import film_coefficients
 from ..model import STANDARD_GRAVITY, Bearing, System, speed_text
 
-#: Relative step of the central differences (displacement ``h C``, velocity ``h C omega``), as
-#: in :func:`rjcalc.film.film_coefficients`: truncation O(h^2) ~ 1e-12, rounding ~ 1e-10.
-COEFFICIENT_STEP = 1e-6
 #: ``eps`` used for the attitude angle of a centred journal (its limit as ``eps -> 0``).
 _CENTRE_EPS = 1e-9
 _ROOT_XTOL = 1e-15  # bracket width at which the eccentricity root stops
@@ -170,7 +168,7 @@ def static_film(bearing: Bearing, viscosity: float, eps) -> StaticFilm:
     coefficients are computed with the journal on the +x axis and turned by the angle of the
     line of centres ``phi = psi - pi/2``: ``K = Q K_0 Q^T`` (``Q`` the rotation by ``phi``).
     ``K_ij = -dF_i/dz_j``, ``D_ij = -dF_i/dz'_j`` from :func:`rjcalc.film.film_coefficients`
-    (steps ``COEFFICIENT_STEP * C``, Richardson-combined: exact at the centre). The attitude
+    (analytic for the short models and ``long_full``, exact at the centre). The attitude
     angle at the centre is its limit ``eps -> 0`` (taken at ``eps = 1e-9``).
     """
     eps = np.atleast_1d(np.asarray(eps, float))
@@ -180,9 +178,7 @@ def static_film(bearing: Bearing, viscosity: float, eps) -> StaticFilm:
     # journal on +x: e_r = +x, e_t = +y
     psi = np.arctan2(f_t, -f_r)
     capacity = np.where(eps >= _CENTRE_EPS, np.hypot(f_r, f_t), 0.0)
-    k_local, d_local = film_coefficients(
-        bearing, viscosity, eps * c, zero, 0.0, 0.0, 1.0, rel_step=COEFFICIENT_STEP
-    )
+    k_local, d_local = film_coefficients(bearing, viscosity, eps * c, zero, 0.0, 0.0, 1.0)
     phi = psi - 0.5 * np.pi
     cos, sin = np.cos(phi), np.sin(phi)
     turn = np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)  # (n, 2, 2)

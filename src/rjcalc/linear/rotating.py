@@ -10,24 +10,17 @@ forward or backward circular part dominates (:func:`fixed_frame_frequency`).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from ..film.linearisation import film_coefficients
-from ..model import System
-
-if TYPE_CHECKING:  # the scaled system is built by rjcalc.circular, which imports this module
-    pass
-
+from ..model import Bearing, Layout, System
+from .reduction import first_order_matrix
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])  # multiplication by i in real form (x, y)
-# relative FD step of the film K, D: O(h^2) error where eps >> h, O(h) at the centre (the half
-# film is not smooth there: a spurious direct stiffness ~ h), rounding ~1e-16/h
-FILM_STEP = 1e-8
+
 # --- stability in the rotating frame -------------------------------------------------------------
 
-STABILITY_TOL = 1e-7  # Re(lambda) > STABILITY_TOL * omega counts as unstable (FD film ~1e-10)
+STABILITY_TOL = 1e-7  # Re(lambda) > STABILITY_TOL * omega counts as unstable (film ~1e-11)
 COMPLEX_TOL = 1e-6  # |Im(lambda)| > COMPLEX_TOL * omega: an oscillatory (Hopf-capable) mode
 
 
@@ -53,66 +46,67 @@ def is_stable(lam: np.ndarray, omega: np.ndarray) -> np.ndarray:
     return np.all(lam.real <= STABILITY_TOL * omega[:, None], axis=1)
 
 
-def _film_jacobian(system: System, eps, frame, spin) -> tuple[np.ndarray, np.ndarray]:
-    """Film stiffness and damping (P, 2, 2) [N/m, N s/m] at the circular-orbit state.
+def orbit_film_coefficients(
+    bearing: Bearing, viscosity: float, eps, frame, spin
+) -> tuple[np.ndarray, np.ndarray]:
+    """Film stiffness and damping (P, 2, 2) [N/m, N s/m] of one bearing on circular orbits.
 
     State: journal at ``(eps C, 0)`` relative to its sleeve, velocity ``(0, frame eps C)``,
-    spin ``spin`` [rad/s]; the orbit at any other phase gives the same eigenvalues (rotation
-    covariance of the film and isotropy of the structure). ``F ~ F0 - K dz - D dz'``, by
-    :func:`rjcalc.film.film_coefficients` with steps ``FILM_STEP C``.
+    spin ``spin`` [rad/s] (arrays (P,), broadcast); the orbit at any other phase gives the same
+    eigenvalues (rotation covariance of the film and isotropy of the structure).
+    ``F ~ F0 - K dz - D dz'`` by :func:`rjcalc.film.film_coefficients` (the one linearisation).
     """
-    c = system.bearing.radial_clearance
+    c = bearing.radial_clearance
     eps, frame, spin = (np.asarray(v, float) for v in np.broadcast_arrays(eps, frame, spin))
     zero = np.zeros_like(eps)
-    return film_coefficients(
-        system.bearing, system.viscosity, eps * c, zero, zero, frame * eps * c, spin,
-        rel_step=FILM_STEP,
-    )  # fmt: skip
+    return film_coefficients(bearing, viscosity, eps * c, zero, zero, frame * eps * c, spin)
+
+
+def rotating_frame_matrix(
+    structure: tuple[np.ndarray, np.ndarray, np.ndarray],
+    layout: Layout,
+    count: int,
+    film_stiffness: np.ndarray,
+    film_damping: np.ndarray,
+    frame,
+) -> np.ndarray:
+    """State matrix (P, d, d) of the linearisation in the frame turning at ``frame`` [rad/s].
+
+    structure: isotropic ``(M, C, K)`` (N, N) per complex coordinate (``M`` diagonal); layout:
+    where the journal and sleeve sit (:attr:`~rjcalc.model.Layout.selection` ``B``); count:
+    ``n`` bearings; film_stiffness, film_damping (P, 2, 2): ``K_f``, ``D_f`` of one bearing at
+    the orbit; frame (P,). With ``z = u e^{i frame t}`` (real form, ``i -> J``) the perturbation
+    obeys::
+
+        M u'' + (C + 2 frame M J + n B^T D_f B) u'
+              + (K + frame C J - frame^2 M + n B^T (K_f + frame D_f J) B) u = 0,
+
+    reduced to first order by :func:`rjcalc.linear.reduction.first_order_matrix` (massless
+    coordinates solved for their velocities): ``y = [u (2N), u'_massive]``.
+    """
+    mass, damping, stiffness = structure
+    select = layout.selection  # (2, 2N)
+    frame = np.broadcast_to(np.asarray(frame, float), film_stiffness.shape[:1])[:, None, None]
+    m2 = np.kron(mass, np.eye(2))
+    c_eff = np.kron(damping, np.eye(2)) + 2.0 * frame * np.kron(mass, _J)
+    c_eff = c_eff + count * select.T @ film_damping @ select
+    k_eff = np.kron(stiffness, np.eye(2)) + frame * np.kron(damping, _J) - frame**2 * m2
+    k_eff = k_eff + count * select.T @ (film_stiffness + frame * film_damping @ _J) @ select
+    return first_order_matrix(m2, c_eff, k_eff)
 
 
 def rotating_state_matrix(system: System, eps, frame, spin) -> np.ndarray:
-    """State matrix (P, d, d) of the linearisation in the frame turning at ``frame`` [rad/s].
-
-    With ``z = u e^{i frame t}`` (real form, ``i -> J``) the perturbation obeys::
-
-        M u'' + (C + 2 frame M J + n B D_f B^T) u'
-              + (K + frame C J - frame^2 M + n B (K_f + frame D_f J) B^T) u = 0,
-
-    ``B = b ⊗ I_2``, ``K_f, D_f`` the film coefficients at the orbit (:func:`_film_jacobian`).
-    Massless coordinates (``mj = 0``) have first-order rows, solved for their velocities, so
-    the state is ``y = [u (2N), u'_massive]`` and ``d = 2N + 2 N_massive``.
-    """
-    mass, damping, stiffness = system.structure
-    lay = system.layout
-    n = system.n_bearings
-    b = np.zeros(lay.n_coords)
-    b[lay.journal] = 1.0
-    if lay.support is not None:
-        b[lay.support] = -1.0
-    bb = np.kron(b[:, None], np.eye(2))  # (2N, 2)
-    frame = np.broadcast_to(np.asarray(frame, float), np.shape(eps))[:, None, None]
-    k_f, d_f = _film_jacobian(system, eps, frame[:, 0, 0], spin)
-    m2 = np.kron(mass, np.eye(2))
-    c_eff = np.kron(damping, np.eye(2)) + 2.0 * frame * np.kron(mass, _J)
-    c_eff = c_eff + n * bb @ d_f @ bb.T
-    k_eff = np.kron(stiffness, np.eye(2)) + frame * np.kron(damping, _J) - frame**2 * m2
-    k_eff = k_eff + n * bb @ (k_f + frame * d_f @ _J) @ bb.T
-    heavy = np.flatnonzero(np.repeat(system.massive, 2))
-    light = np.flatnonzero(~np.repeat(system.massive, 2))
-    size, nh = 2 * lay.n_coords, heavy.size
-    dim = size + nh
-    pts = c_eff.shape[0]
-    vel = np.zeros((pts, size, dim))  # u' = vel @ y
-    vel[:, heavy, size + np.arange(nh)] = 1.0
-    if light.size:
-        # C_ll u'_l + C_lh u'_h + K_l u = 0  ->  u'_l = -C_ll^-1 (K_l u + C_lh u'_h)
-        rhs = np.concatenate([k_eff[:, light, :], c_eff[:, light][:, :, heavy]], axis=2)
-        vel[:, light, :] = -np.linalg.solve(c_eff[:, light][:, :, light], rhs)
-    disp = np.zeros((size, dim))
-    disp[:, :size] = np.eye(size)
-    force = k_eff[:, heavy, :] @ disp + c_eff[:, heavy, :] @ vel
-    acc = -np.linalg.solve(m2[np.ix_(heavy, heavy)], force)
-    return np.concatenate([vel, acc], axis=1)
+    """:func:`rotating_frame_matrix` of ``system`` on circular orbits at ``eps`` (P,) turning at
+    ``frame`` [rad/s] with spin ``spin`` [rad/s] (film by :func:`orbit_film_coefficients`)."""
+    k_f, d_f = orbit_film_coefficients(system.bearing, system.viscosity, eps, frame, spin)
+    return rotating_frame_matrix(
+        system.structure,
+        system.layout,
+        system.n_bearings,
+        k_f,
+        d_f,
+        np.broadcast_to(frame, np.shape(eps)),
+    )
 
 
 def fixed_frame_frequency(displacement: np.ndarray, eigenvalue: complex, frame: float) -> float:

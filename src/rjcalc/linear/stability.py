@@ -8,16 +8,13 @@ of :mod:`rjcalc.model`,
 
 with ``(M, C, K)`` the structure (``System.real_structure``), ``K_f``, ``D_f`` the film
 coefficients of one bearing at its equilibrium (:mod:`rjcalc.equilibrium`) and ``B`` (2, 2N) the
-selection ``B q = z_j - z_s`` (journal minus sleeve; ``n B^T F`` is
+selection ``B q = z_j - z_s`` (journal minus sleeve, ``Layout.selection``; ``n B^T F`` is
 ``System.film_to_coordinates``).
 
-Massless journals make ``M`` singular. Their rows are first-order equations
-``C_bb v_b + C_ba v_a + K_b q = 0`` (``a`` massive, ``b`` massless coordinates; ``C_bb = n D_f``
-is invertible), so ``v_b`` is eliminated and the state ``y = [q, v_a]`` (2N + n_a) obeys
-``y' = A y``: the exact reduction of the descriptor system ``E x' = A x``, ``x = [q, v]``, whose
-pencil has one infinite eigenvalue per massless coordinate and the same finite ones (tested
-against ``scipy.linalg.eig(A, E)``). The reduction keeps a standard eigenproblem, solved for all
-speeds at once with ``numpy.linalg.eig`` on stacked matrices.
+Massless journals make ``M`` singular: their rows are first-order equations, solved for their
+velocities by :func:`rjcalc.linear.reduction.first_order_matrix`, so the state ``y = [q, v_a]``
+(2N + n_a) obeys ``y' = A y``, a standard eigenproblem solved for all speeds at once with
+``numpy.linalg.eig`` on stacked matrices.
 
 Modes: each complex pair is reported once (``Im lambda > 0``); damped frequency ``Im lambda``
 [rad/s], log decrement ``-2 pi Re lambda / Im lambda``; direction from the eigenvector's orbit at
@@ -45,6 +42,7 @@ from scipy.optimize import brentq
 from ..errors import InputError
 from ..model import System, check_speeds, speed_text
 from .equilibrium import equilibrium_eccentricity, equilibrium_linearisation, static_film
+from .reduction import first_order_matrix
 
 #: A pair is oscillatory when ``Im lambda > OSCILLATORY_TOL * |lambda|`` (rounding of real roots).
 OSCILLATORY_TOL = 1e-9
@@ -112,16 +110,6 @@ class StabilityResult:
 # --- assembly --------------------------------------------------------------------------------
 
 
-def film_selection(system: System) -> np.ndarray:
-    """``B`` (2, 2N): ``B q = z_j - z_s`` in real form (journal +1, sleeve -1)."""
-    lay = system.layout
-    select = np.zeros((2, lay.n_real))
-    select[:, 2 * lay.journal : 2 * lay.journal + 2] = np.eye(2)
-    if lay.support is not None:
-        select[:, 2 * lay.support : 2 * lay.support + 2] = -np.eye(2)
-    return select
-
-
 def linear_system(system: System, film_stiffness, film_damping) -> tuple:
     """Linearised ``(M, C, K)`` of the machine with given film coefficients of one bearing.
 
@@ -129,7 +117,7 @@ def linear_system(system: System, film_stiffness, film_damping) -> tuple:
     ``C``, ``K`` (n, 2N, 2N): ``C + n B^T D_f B``, ``K + n B^T K_f B`` (module docstring).
     """
     mass, damping, stiffness = system.real_structure
-    select = film_selection(system)
+    select = system.layout.selection
     n = system.n_bearings
 
     def add_film(structural: np.ndarray, film) -> np.ndarray:
@@ -137,32 +125,6 @@ def linear_system(system: System, film_stiffness, film_damping) -> tuple:
         return structural + n * np.einsum("ai,kab,bj->kij", select, film, select)
 
     return mass, add_film(damping, film_damping), add_film(stiffness, film_stiffness)
-
-
-def state_matrix(system: System, damping: np.ndarray, stiffness: np.ndarray) -> np.ndarray:
-    """First-order matrix ``A`` (n, 2N + n_a, 2N + n_a) of ``y' = A y``, ``y = [q, v_a]``.
-
-    ``v_b = -C_bb^-1 (K_b q + C_ba v_a)`` for the massless coordinates ``b`` (module docstring);
-    ``M v_a' = -(K_a q + C_aa v_a + C_ab v_b)`` for the massive ones (``M`` is diagonal).
-    """
-    mass = system.real_structure[0]
-    massive = np.diag(mass) > 0.0
-    a, b = np.flatnonzero(massive), np.flatnonzero(~massive)
-    n_real, n_a = mass.shape[0], a.size
-    count = damping.shape[0]
-    # v_b = P q + Q v_a
-    c_bb = damping[:, b][:, :, b]
-    p = -np.linalg.solve(c_bb, stiffness[:, b, :]) if b.size else np.zeros((count, 0, n_real))
-    q = -np.linalg.solve(c_bb, damping[:, b][:, :, a]) if b.size else np.zeros((count, 0, n_a))
-    inv_m = 1.0 / np.diag(mass)[a]
-    c_ab = damping[:, a][:, :, b]
-    out = np.zeros((count, n_real + n_a, n_real + n_a))
-    out[:, a, n_real + np.arange(n_a)] = 1.0  # q_a' = v_a
-    out[:, b, :n_real] = p
-    out[:, b, n_real:] = q
-    out[:, n_real:, :n_real] = -inv_m[:, None] * (stiffness[:, a, :] + c_ab @ p)
-    out[:, n_real:, n_real:] = -inv_m[:, None] * (damping[:, a][:, :, a] + c_ab @ q)
-    return out
 
 
 # --- film at equilibrium ---------------------------------------------------------------------
@@ -210,8 +172,7 @@ def _scan(system: System, lo: float, hi: float, count: int) -> tuple:
 
 def _eigenvalues(system: System, film_stiffness, film_damping, vectors: bool = False):
     """Finite eigenvalues (n, m) (and state eigenvectors) of the linearised machine."""
-    _, damping, stiffness = linear_system(system, film_stiffness, film_damping)
-    matrix = state_matrix(system, damping, stiffness)
+    matrix = first_order_matrix(*linear_system(system, film_stiffness, film_damping))
     if vectors:
         return np.linalg.eig(matrix)
     return np.linalg.eigvals(matrix)

@@ -11,6 +11,7 @@ from scipy import integrate
 
 from ..errors import ConvergenceError, InputError
 from ..film.forces import film_force
+from ..film.linearisation import film_force_derivatives
 from ..linear.equilibrium import static_equilibrium
 from ..model import System
 
@@ -38,11 +39,9 @@ SUSTAINED_RATIO = 0.95
 VERTICAL_START_OFFSET = 0.01
 _NEWTON_VELOCITY_TOL = 1e-10  # massless journal velocity tolerance [x C omega]
 _NEWTON_MAX_ITER = 30
-_NEWTON_MIN_RATE = 0.01  # floor of the remembered contraction rate (FD Jacobian error)
+_NEWTON_MIN_RATE = 0.01  # floor of the remembered contraction rate (stale-Jacobian first step)
 _CONTACT_RETRY_FACTOR = 0.1  # first step after a trial stage touched the wall [x last step]
 _CONTACT_MIN_STEP = 1e-7  # below this step [revolutions] a wall contact is taken as real
-_VELOCITY_STEP = 1e-7  # forward-difference step of the velocity Jacobian [x C omega]
-_JACOBIAN_STEP = 1e-6  # central-difference step of the film Jacobian [x C, x C omega]
 
 
 # --- the equations of motion ---------------------------------------------------------------------
@@ -64,7 +63,7 @@ class Equations:
         self.n_real = system.layout.n_real
         self.massive = np.repeat(system.massive, 2)
         self.inverse_mass = 1.0 / np.diag(mass)[self.massive]
-        self.selector = system.relative(np.eye(self.n_real))  # R, (2, 2N)
+        self.selector = system.layout.selection  # R, (2, 2N): journal minus sleeve
         self.gravity = system.gravity_force()
         self.nfev = 0
         self.njev = 0
@@ -114,6 +113,16 @@ class Equations:
         )
         return np.array([fx, fy])
 
+    def film_derivatives(
+        self, rel: np.ndarray, rel_velocity: np.ndarray, spin: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Film force (2,) [N] of one bearing at a relative state (2,), (2,) and its derivatives
+        ``dF/dz`` [N/m], ``dF/dz'`` [N s/m] (2, 2) (:func:`film_force_derivatives`)."""
+        force, d_dz, d_dv = film_force_derivatives(
+            self.system.bearing, self.system.viscosity, *rel, *rel_velocity, spin
+        )
+        return force, d_dz, d_dv
+
     def velocities(self, q: np.ndarray, v_massive: np.ndarray, spin: float) -> np.ndarray:
         """All velocities ``q'`` (2N,) from the massive ones, solving the massless rows."""
         v = np.zeros(self.n_real)
@@ -130,24 +139,21 @@ class Equations:
         """Relative velocity ``u`` (2,) [m/s] with ``F(rel, u, omega) = target`` (Newton).
 
         Warm-started from the previous solution: the first step uses that solve's velocity
-        Jacobian ``dF/du`` (one film evaluation), later steps a fresh forward-difference one
-        (one vectorised evaluation of three points). Stops when the step, or the error left
+        Jacobian ``dF/du`` (one film evaluation), later steps a fresh one from
+        :func:`rjcalc.film.linearisation.film_force_derivatives` (force and ``dF/du`` in one
+        call). Stops when the step, or the error left
         after it estimated from the contraction rate ``rho`` as ``|step| rho / (1 - rho)``
         (Hairer & Wanner 1996, §IV.8, eq. (8.10)), is below ``_NEWTON_VELOCITY_TOL * C omega``;
         the first step uses the rate of the previous solve.
         """
         scale = self.system.bearing.radial_clearance * max(spin, 1.0)
-        h = _VELOCITY_STEP * scale
         tol = _NEWTON_VELOCITY_TOL * scale
         u = self._velocity_guess.copy()
         jac = self._velocity_jacobian
         rate, previous = self._newton_rate, math.inf
         for iteration in range(_NEWTON_MAX_ITER):
             if jac is None:
-                probes = u[:, None] + np.array([[0.0, h, 0.0], [0.0, 0.0, h]])
-                forces = self.film(np.repeat(rel[:, None], 3, axis=1), probes, spin)
-                jac = (forces[:, 1:] - forces[:, :1]) / h
-                force = forces[:, 0]
+                force, _, jac = self.film_derivatives(rel, u, spin)
             else:
                 force = self.film(rel, u, spin)
             try:
@@ -194,24 +200,18 @@ class Equations:
     def jacobian(self, t: float, y: np.ndarray) -> np.ndarray:
         """``dy'/dy`` (n_state, n_state) for systems without massless coordinates.
 
-        Film part by central differences of the film force in the relative state (one vectorised
-        call of 8 points); structure part exact: ``d a/dq = M^-1 (n R^T dF/dr R - K)``,
+        Film part from the one film linearisation at the relative state
+        (:meth:`film_derivatives`); structure part exact: ``d a/dq = M^-1 (n R^T dF/dr R - K)``,
         ``d a/dv = M^-1 (n R^T dF/du R - C)``.
         """
         self.njev += 1
         nq = self.n_real
         q, v = y[:nq], y[nq:]
-        c = self.system.bearing.radial_clearance
-        spin = self.spin(t)
-        steps = _JACOBIAN_STEP * np.array([c, c, c * spin, c * spin])
-        base = np.concatenate([self.selector @ q, self.selector @ v])
-        probes = base[:, None] + np.concatenate([np.diag(steps), -np.diag(steps)], axis=1)
-        force = self.film(probes[:2], probes[2:], spin)
-        d_film = (force[:, :4] - force[:, 4:]) / (2.0 * steps)  # (2, 4)
-        n = self.system.n_bearings
         r = self.selector
-        d_q = n * r.T @ d_film[:, :2] @ r - self.stiffness
-        d_v = n * r.T @ d_film[:, 2:] @ r - self.damping
+        _, d_dz, d_dv = self.film_derivatives(r @ q, r @ v, self.spin(t))
+        n = self.system.n_bearings
+        d_q = n * r.T @ d_dz @ r - self.stiffness
+        d_v = n * r.T @ d_dv @ r - self.damping
         jac = np.zeros((self.n_state, self.n_state))
         jac[:nq, nq:] = np.eye(nq)
         jac[nq:, :nq] = self.inverse_mass[:, None] * d_q
