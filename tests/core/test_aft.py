@@ -51,8 +51,8 @@ def test_basis_validation_and_default_samples():
 
 @pytest.mark.parametrize("model", FILM_MODELS)
 def test_vectorised_film_jacobian_matches_film_coefficients(model):
-    # film_coefficients (film.py) takes the same central differences point by point:
-    # K = -dF/dz, D = -dF/dv must agree to the differences' rounding (~1e-8 relative).
+    # The AFT Jacobian and film_coefficients are the same linearisation (vectorised over the
+    # samples vs point by point): K = -dF/dz, D = -dF/dv agree to rounding.
     bearing = Bearing(0.02, 0.02, C, film_model=model)
     omega = 400.0
     rng = np.random.default_rng(3)

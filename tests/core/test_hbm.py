@@ -100,9 +100,9 @@ def short_half_equilibrium(omega: float, load: float) -> np.ndarray:
 @pytest.mark.parametrize("kind", ["rigid", "flexible_massless"])
 def test_jacobian_matches_finite_differences(model, kind):
     # Central differences of the whole residual, step 1e-6 clearance: truncation ~1e-12 and
-    # rounding ~1e-10 relative; the analytic AFT chain rule uses film central differences of
-    # the same order. Tolerance 1e-6 of the largest entry leaves margin and still catches any
-    # wrong term (a missing factor changes entries by O(1)).
+    # rounding ~1e-10 relative; the AFT chain rule uses the film linearisation (analytic, or
+    # differences of that order for long_half). Tolerance 1e-6 of the largest entry leaves
+    # margin and still catches any wrong term (a missing factor changes entries by O(1)).
     system = (
         rigid_rotor(8e-6, model=model)
         if kind == "rigid"
@@ -132,7 +132,7 @@ def test_jacobian_matches_finite_differences(model, kind):
 @pytest.mark.parametrize("kind", ["rigid", "flexible_massless", "flexible_massive"])
 def test_small_unbalance_matches_linear_frf(kind):
     # e_u = 1e-10 m gives orbits ~1e-6 C. The nonlinearity feeds the first harmonic at third
-    # order (~1e-12 relative); film_coefficients' central differences err by ~1e-10. Tolerance
+    # order (~1e-12 relative); film_coefficients is analytic for short_half. Tolerance
     # 1e-8 on the first harmonic (observed 5e-11).
     # The mean position must equal the closed-form short-bearing equilibrium (Brent to 1e-15
     # in eps; the unbalance shifts it at second order, ~1e-10): rtol 1e-7.
@@ -285,8 +285,8 @@ def test_neimark_sacker_at_vanishing_unbalance_is_the_linear_threshold():
 
 def test_hill_exponents_equal_linear_eigenvalues_at_equilibrium():
     # Zero unbalance: the orbit is the equilibrium and Hill's sorted exponents must be the
-    # eigenvalues of the linearised system (no shifted copies i k omega): rtol 1e-6 (film
-    # Jacobians by central differences ~1e-9).
+    # eigenvalues of the linearised system (no shifted copies i k omega): rtol 1e-6 (both
+    # from the one film linearisation; the Hill eigen-solve's conditioning sets the margin).
     system = rigid_rotor(0.0)
     omega = 1200.0
     prob = problem_at(system, omega, harmonics=4)

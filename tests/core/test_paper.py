@@ -574,3 +574,24 @@ def test_without_hopf_point_the_branch_reaches_infinite_speed():
     model = result.model
     orbits = paper_model.whirl_orbits(model, np.array([1e-4, 1e-6, 1e-8]))
     assert np.all(np.diff(orbits.speed) > 0) and orbits.speed[-1] > 1e3 * orbits.speed[0]
+
+
+def test_centred_eigenvalues_are_the_fixed_frame_rotating_linearisation():
+    # centred_eigenvalues (a complex cubic) is rotating_frame_matrix at frame 0 with the film's
+    # centre linearisation, in complex form: the real 6 x 6 state matrix has these roots and
+    # their conjugates (the massless journal's rows are first order: 3 complex roots).
+    from rjcalc.film.linearisation import film_coefficients
+    from rjcalc.linear.rotating import rotating_frame_matrix
+
+    model = model_with_damping(0.3)
+    speeds = np.array([300.0, 900.0, 2500.0])
+    cubic = paper_model.centred_eigenvalues(model, speeds)
+    k_f, d_f = film_coefficients(model.bearing, model.viscosity, 0.0, 0.0, 0.0, 0.0, speeds)
+    matrix = rotating_frame_matrix(
+        paper_model.structure(model), paper_model.LAYOUT, model.count, k_f, d_f, 0.0
+    )
+    real = np.linalg.eigvals(matrix)
+    for i in range(speeds.size):
+        expected = np.concatenate([cubic[i], np.conj(cubic[i])])
+        nearest = real[i][np.argmin(np.abs(real[i][:, None] - expected[None]), axis=0)]
+        assert_allclose(nearest, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())

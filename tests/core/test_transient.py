@@ -522,7 +522,7 @@ def test_whirl_persists_on_run_down_below_the_threshold():
 
 
 def test_jacobian_matches_differences_of_the_right_hand_side():
-    # The semi-analytic Jacobian (film part by central differences of step 1e-6 C) against
+    # The Jacobian (film part from the one film linearisation) against
     # central differences of the whole right-hand side with an independent step (1e-5 of each
     # state's scale): both O(h^2) accurate, rtol 1e-5 of the largest entry of each block row.
     system = horizontal_flexible(2e-6)

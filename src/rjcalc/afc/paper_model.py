@@ -74,7 +74,7 @@ _SPEED_RTOL = (
 _BRACKET_ULPS = 4.0  # a bracket this many ulp wide in chi has converged
 _FLAT_RTOL = 1e-12  # relative change in spin below which a branch step counts as flat
 #: Coordinates of the eq. (9) model: rotor ``z2`` (0), massless journal ``z3`` (1), rigid bearings.
-_LAYOUT = Layout(n_coords=2, disk=0, journal=1, support=None)
+LAYOUT = Layout(n_coords=2, disk=0, journal=1, support=None)
 
 
 # --- eqs. (11) and (12) --------------------------------------------------------------------------
@@ -502,6 +502,6 @@ def rotating_eigenvalues(model: EquivalentModel, orbits: WhirlOrbits) -> np.ndar
     k_f, d_f = orbit_film_coefficients(
         model.bearing, model.viscosity, orbits.chi, orbits.whirl, orbits.speed
     )
-    matrix = rotating_frame_matrix(structure(model), _LAYOUT, model.count, k_f, d_f, orbits.whirl)
+    matrix = rotating_frame_matrix(structure(model), LAYOUT, model.count, k_f, d_f, orbits.whirl)
     eig = np.linalg.eigvals(matrix)
     return np.take_along_axis(eig, np.argsort(np.abs(eig), axis=1), axis=1)
