@@ -82,8 +82,9 @@ def test_short_half_published_point():
 
 @pytest.mark.parametrize("eps", [0.05, 0.2, 0.5, 0.7, 0.85, 0.95])
 def test_short_half_closed_forms(eps):
-    # Closed forms are exact; the central differences (step 1e-6 C) carry O(1e-12) truncation
-    # and ~1e-10 rounding, so 1e-6 relative (the brief's bar) holds with margin. Attitude:
+    # Closed forms are exact, and so is the analytic linearisation up to rounding (observed
+    # <= 1.2e-14 of the largest entry; the former central differences erred by up to 1.7e-9):
+    # rtol 1e-12. Attitude:
     # tan psi = pi sqrt(1-eps^2)/(4 eps);
     # S (L/D)^2 = (1-eps^2)^2/(pi eps sqrt(pi^2 (1-eps^2) + 16 eps^2)).
     load = short_half_load(eps)
@@ -97,9 +98,9 @@ def test_short_half_closed_forms(eps):
     assert point.sommerfeld_number * (L / (2 * R)) ** 2 == pytest.approx(modified_s, rel=1e-10)
     k, c = short_half_coefficients(eps)
     scale = np.abs(k).max()
-    assert_allclose(point.stiffness / (load / C), k, rtol=1e-6, atol=1e-7 * scale)
+    assert_allclose(point.stiffness / (load / C), k, rtol=1e-12, atol=1e-12 * scale)
     scale = np.abs(c).max()
-    assert_allclose(point.damping / (load / (C * OMEGA)), c, rtol=1e-6, atol=1e-7 * scale)
+    assert_allclose(point.damping / (load / (C * OMEGA)), c, rtol=1e-12, atol=1e-12 * scale)
 
 
 @pytest.mark.parametrize("eps", [0.1, 0.4, 0.8, 0.95])

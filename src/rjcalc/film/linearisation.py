@@ -61,7 +61,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import FILM_MODELS, Bearing
-from .forces import _MODELS, _antiderivatives, _polar_state, force_scale, sommerfeld_angle
+from .forces import _MODELS, _polar_state, force_scale, sommerfeld_angle
 
 #: Relative step of the one finite-difference policy (the ``long_half`` polar partials).
 FD_STEP = 1e-5
@@ -75,35 +75,41 @@ _J = np.array([[0.0, -1.0], [1.0, 0.0]])  # multiplication by i in real form (x,
 # --- polar partials ----------------------------------------------------------------------------
 
 
-def _eps_derivatives(theta: np.ndarray, eps: np.ndarray) -> dict[str, np.ndarray]:
-    """``d/deps`` at fixed ``theta`` of the antiderivatives ``"ss"``, ``"sc"``, ``"cc"`` of
-    :func:`rjcalc.film.forces._antiderivatives` (module docstring)."""
+def _half_film_integrals(theta: np.ndarray, eps: np.ndarray, powers: tuple) -> tuple:
+    """Antiderivatives ``"ss"``, ``"sc"``, ``"cc"`` of
+    :func:`rjcalc.film.forces._antiderivatives` at ``theta`` (the same expressions, so the force
+    is bitwise that of :func:`rjcalc.film.film_force`) and their ``d/deps`` at fixed ``theta``
+    (module docstring). ``powers``: ``(q, q^1.5, q^2, q^2.5)``, ``q = 1 - eps^2``."""
+    q, q15, q2, q25 = powers
     gamma = sommerfeld_angle(theta, eps)
-    q = 1.0 - eps**2
     sg, cg, s2 = np.sin(gamma), np.cos(gamma), np.sin(2.0 * gamma)
     half_plus = 0.5 * gamma + 0.25 * s2
+    ss = 0.5 * gamma - 0.25 * s2
+    sc = 0.5 * sg**2 + eps * cg
+    cc = half_plus - 2.0 * eps * sg + eps**2 * gamma
     s, c = np.sin(theta), np.cos(theta)
     boundary = s / ((1.0 + eps * c) ** 3 * q)  # times f g: the moving-gamma term
-    return {
-        "ss": (0.5 * gamma - 0.25 * s2) * 3.0 * eps / q**2.5 - s * s * boundary,
-        "sc": cg / q**2 + (0.5 * sg**2 + eps * cg) * 4.0 * eps / q**3 - s * c * boundary,
-        "cc": (2.0 * eps * gamma - 2.0 * sg) / q**2.5
-        + (half_plus - 2.0 * eps * sg + eps**2 * gamma) * 5.0 * eps / q**3.5
-        - c * c * boundary,
-    }
+    values = (ss / q15, sc / q2, cc / q25)
+    slopes = (
+        ss * 3.0 * eps / (q25) - s * s * boundary,
+        cg / q2 + sc * 4.0 * eps / (q2 * q) - s * c * boundary,
+        (2.0 * eps * gamma - 2.0 * sg) / q25 + cc * 5.0 * eps / (q25 * q) - c * c * boundary,
+    )
+    return values, slopes
 
 
 def _short_partials(eps, a, b, half: bool):
     """``(f_r, f_t)`` and the partials ``((f_r,eps, f_r,a, f_r,b), (f_t,eps, f_t,a, f_t,b))``."""
     q = 1.0 - eps**2
     if half:
+        powers = (q, q**1.5, q**2, q**2.5)
         lo = np.arctan2(b, a)
-        hi = lo + np.pi
-        upper = _antiderivatives(sommerfeld_angle(hi, eps), eps)
-        lower = _antiderivatives(sommerfeld_angle(lo, eps), eps)
-        i_ss, i_sc, i_cc = (upper[k] - lower[k] for k in ("ss", "sc", "cc"))
-        d_hi, d_lo = _eps_derivatives(hi, eps), _eps_derivatives(lo, eps)
-        di_ss, di_sc, di_cc = (d_hi[k] - d_lo[k] for k in ("ss", "sc", "cc"))
+        (ss_hi, sc_hi, cc_hi), (dss_hi, dsc_hi, dcc_hi) = _half_film_integrals(
+            lo + np.pi, eps, powers
+        )
+        (ss_lo, sc_lo, cc_lo), (dss_lo, dsc_lo, dcc_lo) = _half_film_integrals(lo, eps, powers)
+        i_ss, i_sc, i_cc = ss_hi - ss_lo, sc_hi - sc_lo, cc_hi - cc_lo
+        di_ss, di_sc, di_cc = dss_hi - dss_lo, dsc_hi - dsc_lo, dcc_hi - dcc_lo
     else:
         i_ss = np.pi / q**1.5
         i_sc = np.zeros_like(eps)
@@ -153,6 +159,17 @@ def _partials(model: str, eps, a, b):
 # --- the linearisation ---------------------------------------------------------------------------
 
 
+def _turned(ur, ut, p11, p12, p21, p22, factor: float) -> np.ndarray:
+    """``factor Q P Q^T`` (..., 2, 2), ``Q = [[ur, -ut], [ut, ur]]``, written out entrywise."""
+    cc, ss, cs = ur * ur, ut * ut, ur * ut
+    out = np.empty((*np.shape(ur), 2, 2))
+    out[..., 0, 0] = cc * p11 - cs * (p12 + p21) + ss * p22
+    out[..., 0, 1] = cs * (p11 - p22) + cc * p12 - ss * p21
+    out[..., 1, 0] = cs * (p11 - p22) - ss * p12 + cc * p21
+    out[..., 1, 1] = ss * p11 + cs * (p12 + p21) + cc * p22
+    return factor * out
+
+
 def film_force_derivatives(
     bearing: Bearing, viscosity: float, x, y, vx, vy, omega
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -187,19 +204,18 @@ def film_force_derivatives(
     centre = eps < CENTRE
     safe = np.where(centre, 1.0, eps)
     lever = eps * omega - a
-    polar_z = np.stack(
-        [
-            np.stack([r_e + omega * r_a, (b * r_a + lever * r_b - f_t) / safe], -1),
-            np.stack([t_e + omega * t_a, (b * t_a + lever * t_b + f_r) / safe], -1),
-        ],
-        -2,
-    )
-    polar_v = 2.0 * np.stack([np.stack([r_b, -r_a], -1), np.stack([t_b, -t_a], -1)], -2)
-    turn = np.stack([np.stack([ur, -ut], -1), np.stack([ut, ur], -1)], -2)
-    turn_t = np.swapaxes(turn, -1, -2)
     factor = scale / c
-    d_dz = factor * (turn @ polar_z @ turn_t)
-    d_dv = factor * (turn @ polar_v @ turn_t)
+    # polar blocks [[p11, p12], [p21, p22]] (module docstring), turned by Q = [[ur, -ut], [ut, ur]]
+    d_dz = _turned(
+        ur,
+        ut,
+        r_e + omega * r_a,
+        (b * r_a + lever * r_b - f_t) / safe,
+        t_e + omega * t_a,
+        (b * t_a + lever * t_b + f_r) / safe,
+        factor,
+    )
+    d_dv = _turned(ur, ut, r_b, -r_a, t_b, -t_a, 2.0 * factor)
     if np.any(centre):
         k = float(_MODELS[model](np.zeros(1), np.ones(1), np.zeros(1))[1][0])
         d_dz = np.where(centre[..., None, None], factor * k * omega[..., None, None] * _J, d_dz)
