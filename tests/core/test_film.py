@@ -280,11 +280,12 @@ def _extrapolated_differences(b, x, y, vx, vy, omega, rel_step):
     [("short_half", 1e-9), ("short_full", 1e-9), ("long_full", 1e-9), ("long_half", 1e-6)],
 )
 def test_film_derivatives_match_central_differences(model, rtol):
-    # Analytic models: the reference's own error is truncation O(h^4) ~ 1e-16 plus rounding
-    # ~1e-16/h ~ 1e-12 (h = 1e-4 C), observed agreement ~3e-11 of each state's largest entry;
-    # rtol 1e-9 leaves margin. long_half is itself differenced (FD_STEP policy, median 1e-10)
-    # and at states of nearly pure squeeze its clipped force is a small difference of large
-    # integrals (rounding ~1e-16 of those): observed up to 1.1e-7 there, rtol 1e-6.
+    # Analytic models: the reference's own error is truncation O(h^4) plus rounding ~1e-16/h
+    # ~1e-12 (h = 1e-4 C), more where a half film's end sweeps fast; observed, of each state's
+    # largest entry: median 6e-13, max 5.7e-10 (short_half), 1.3e-11, 5.1e-12; rtol 1e-9.
+    # long_half is itself differenced (FD_STEP policy): median 7.8e-11; at states of nearly
+    # pure squeeze its clipped force is a small difference of large integrals: max 1.0e-7
+    # there, rtol 1e-6.
     b, omega = bearing(model), 500.0
     x, y, vx, vy = _random_states(300, 7, omega)
     force, d_dz, d_dv = film_force_derivatives(b, MU, x, y, vx, vy, omega)
