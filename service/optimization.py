@@ -11,16 +11,12 @@ objective); a generation's candidates go to the worker pool together through
 :meth:`service.jobs.JobContext.evaluate` (parallel, cached). A candidate whose analysis fails is
 infeasible, its error kept in the result's points.
 
-Definitions (the numbers a client reads); the AFC's are those of the sweep's point summary
-(:func:`service.sweep.summarise`), so that a sweep over the same variable shows the same values:
+Definitions (the numbers a client reads): the AFC's are the core's study numbers
+(:mod:`rjcalc.characteristic.summary`: peak amplitudes over the runs, the largest eccentricity
+over the stable branch points, unknown where the method does not give a zone's whirl, film
+thickness ``C (1 - eps)``), the same as a sweep point's summary; the band constraint is
+:func:`rjcalc.studies.constraints.band_overlap`;
 
-* peak rotor / support amplitude [m]: the largest amplitude on the AFC's run-up and run-down
-  (what the machine shows on a slow run); where a method gives no runs (``paper``), the largest
-  over its stable branch points;
-* film thickness [m]: ``C (1 - eps)`` with ``eps`` the largest eccentricity ratio over the AFC's
-  stable branch points (the orbits the machine can hold; a method's transient samples beyond an
-  onset carry no eccentricity in the AFC response); no stable point: the constraint counts as
-  violated;
 * threshold [rpm]: ``threshold_rpm`` of ``/v1/stability`` over ``speed``; stable over the whole
   range counts as the range's stop (the result then says ``threshold_above_range``);
 * self-excited band: the length [rpm] of the AFC's zones inside ``[a, b]`` (a zone that touches
@@ -45,6 +41,7 @@ from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 
 from rjcalc.errors import RjcalcError
+from rjcalc.studies.constraints import band_overlap
 from rjcalc.studies.optimize import Evaluation, Variable, minimize_design
 
 from . import analyses, sweep
@@ -271,19 +268,6 @@ def _check_constraints(request: OptimizeRequest) -> None:
 # --- evaluating candidates -----------------------------------------------------------------------
 
 
-def band_overlap(response: AfcResponse, band: Sequence[float], step: float) -> tuple:
-    """``(self-excited length inside the band [rpm], normalised violation)`` (module docstring)."""
-    a, b = band
-    width = b - a
-    overlap, gap = 0.0, width
-    for z in response.zones:
-        if z.start_rpm <= b and z.end_rpm >= a:
-            overlap += max(min(b, z.end_rpm) - max(a, z.start_rpm), step)
-        else:
-            gap = min(gap, a - z.end_rpm if z.end_rpm < a else z.start_rpm - b)
-    return overlap, overlap / width if overlap > 0 else -gap / width
-
-
 @dataclass
 class _Candidate:
     """One evaluated design: its values, analyses (or the error), objective and constraints."""
@@ -389,7 +373,9 @@ class _Run:
             else:
                 speed = self.plan.request.speed
                 step = (speed.stop_rpm - speed.start_rpm) / (speed.points - 1)
-                value, violation = band_overlap(c.afc, limits.no_self_excited_between_rpm, step)
+                zones = [(z.start_rpm, z.end_rpm) for z in c.afc.zones]
+                band = limits.no_self_excited_between_rpm
+                value, violation = band_overlap(zones, (band[0], band[1]), step)
             c.constraint_values.append(None if math.isnan(value) else value)
             c.violations.append(violation)  # NaN (no stable point): violated, for the core
 

@@ -297,49 +297,17 @@ def summarise(request: BaseModel, result: OutModel) -> PointSummary:
             max_eccentricity_ratio=None,
             min_film_thickness_m=None,
         )
-    assert isinstance(result, AfcResponse) and isinstance(request, AfcRequest)
-    eps = _largest_eccentricity(result)
-    clearance = request.system.bearing.radial_clearance_m
+    assert isinstance(result, AfcResponse)
+    summary = result.summary
+    assert summary is not None  # every AFC response carries its summary
     return PointSummary(
         threshold_rpm=None,
         threshold_above_range=None,
-        whirl_ratio=_onset_whirl_ratio(result),
-        onset_rpm=result.onset_rpm,
-        extinction_rpm=result.extinction_rpm,
-        peak_rotor_amplitude_m=_peak(result, "rotor_amplitude_m"),
-        peak_support_amplitude_m=_peak(result, "support_amplitude_m"),
-        max_eccentricity_ratio=eps,
-        min_film_thickness_m=None if eps is None else clearance * (1.0 - eps),
+        whirl_ratio=summary.onset_whirl_ratio,
+        onset_rpm=summary.onset_rpm,
+        extinction_rpm=summary.extinction_rpm,
+        peak_rotor_amplitude_m=summary.peak_rotor_amplitude_m,
+        peak_support_amplitude_m=summary.peak_support_amplitude_m,
+        max_eccentricity_ratio=summary.max_eccentricity_ratio,
+        min_film_thickness_m=summary.min_film_thickness_m,
     )
-
-
-def _largest_eccentricity(result: AfcResponse) -> float | None:
-    """Max eccentricity ratio over the stable branch points; None (unknown) when the AFC has a
-    self-excited zone and no stable whirl branch: the method (hbm beyond the onset, transient)
-    does not give the whirl's eccentricity, which is the largest one."""
-    whirl_known = any(b.kind == "whirl" and any(b.stable) for b in result.branches)
-    if result.zones and not whirl_known:
-        return None
-    return _largest(
-        e for b in result.branches for e, s in zip(b.eccentricity_ratio, b.stable, strict=True) if s
-    )
-
-
-def _largest(values: Any) -> float | None:
-    finite = [v for v in values if v is not None]
-    return max(finite) if finite else None
-
-
-def _peak(result: AfcResponse, field: str) -> float | None:
-    """Max of ``field`` over the run-up and run-down; without runs over the stable branches."""
-    runs = [r for r in (result.run_up, result.run_down) if r is not None]
-    if runs:
-        return _largest(v for r in runs for v in getattr(r, field))
-    return _largest(
-        v for b in result.branches for v, s in zip(getattr(b, field), b.stable, strict=True) if s
-    )
-
-
-def _onset_whirl_ratio(result: AfcResponse) -> float | None:
-    """Smallest whirl ratio of the first self-excited zone (null if the method gives none)."""
-    return result.zones[0].whirl_ratio_min if result.zones else None

@@ -12,7 +12,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from rjcalc.characteristic import AfcResult, Zone
+from rjcalc.characteristic import AfcResult, AfcSummary, Zone
 from rjcalc.model import rad_s_to_rpm
 
 from .common import Integer, OutModel, Sanitiser, SpeedRange, StrictModel, integral, relation_error
@@ -184,6 +184,48 @@ def _zone_out(zone: Zone, clean: Sanitiser) -> ZoneOut:
     )
 
 
+class AfcSummaryOut(OutModel):
+    """The numbers studies compare (:mod:`rjcalc.characteristic.summary` defines each)."""
+
+    onset_rpm: float | None = Field(description="Whirl onset on run-up (as onset_rpm)")
+    extinction_rpm: float | None = Field(description="Whirl extinction on run-down")
+    onset_whirl_ratio: float | None = Field(
+        description="Smallest whirl ratio of the first self-excited zone (null: none given)"
+    )
+    peak_rotor_amplitude_m: float | None = Field(
+        description="Max of the run-up and run-down rotor amplitude; without runs, the max over "
+        "the stable branch points"
+    )
+    peak_support_amplitude_m: float | None = Field(
+        description="As peak_rotor_amplitude_m, of the support amplitude"
+    )
+    max_eccentricity_ratio: float | None = Field(
+        description="Max eccentricity ratio over the stable branch points; null (unknown) when "
+        "the AFC has a self-excited zone whose eccentricity the method does not give (hbm "
+        "beyond the onset, transient)"
+    )
+    min_film_thickness_m: float | None = Field(
+        description="C (1 - max_eccentricity_ratio), C the radial clearance"
+    )
+
+    @classmethod
+    def from_core(cls, summary: AfcSummary, clean: Sanitiser) -> AfcSummaryOut:
+        def number(name: str, value: float | None) -> float | None:
+            return clean.scalar(f"summary.{name}", value)
+
+        return cls(
+            onset_rpm=rpm_or_none(summary.onset),
+            extinction_rpm=rpm_or_none(summary.extinction),
+            onset_whirl_ratio=number("onset_whirl_ratio", summary.onset_whirl_ratio),
+            peak_rotor_amplitude_m=number("peak_rotor_amplitude_m", summary.peak_rotor_amplitude),
+            peak_support_amplitude_m=number(
+                "peak_support_amplitude_m", summary.peak_support_amplitude
+            ),
+            max_eccentricity_ratio=number("max_eccentricity_ratio", summary.max_eccentricity_ratio),
+            min_film_thickness_m=number("min_film_thickness_m", summary.min_film_thickness),
+        )
+
+
 class ZonesResponse(OutModel):
     """Self-excited zones with their whirl ratios and amplitudes; onset and extinction."""
 
@@ -206,6 +248,9 @@ class AfcResponse(OutModel):
     onset_rpm: float | None
     extinction_rpm: float | None
     notes: list[str] = Field(description="What the method assumes and how the run went")
+    summary: AfcSummaryOut | None = Field(
+        None, description="The numbers sweeps and optimisations compare (null: not computed)"
+    )
     status: int
     message: str
     warnings: list[str]
@@ -230,6 +275,9 @@ class AfcResponse(OutModel):
             onset_rpm=clean.scalar("onset_rpm", rpm_or_none(result.onset)),
             extinction_rpm=clean.scalar("extinction_rpm", rpm_or_none(result.extinction)),
             notes=list(result.notes),
+            summary=None
+            if result.summary is None
+            else AfcSummaryOut.from_core(result.summary, clean),
             status=result.status,
             message=result.message,
             warnings=list(result.warnings) + clean.warnings(),

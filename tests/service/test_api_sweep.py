@@ -268,23 +268,3 @@ def test_log_range_and_summaries_only(client: TestClient) -> None:
     # module constants), 10 N s/m below it: the summary says which null threshold is which
     above = [p["summary"]["threshold_above_range"] for p in result["points"]]
     assert above[0] is False and above[-1] is True
-
-
-def test_eccentricity_is_unknown_where_the_method_does_not_give_the_whirls() -> None:
-    # stand-ins of AFC responses: a zone with no stable whirl branch (hbm beyond its onset:
-    # jeffcott-oil-whip whirls at 1.5 mm from 4996 rpm while its synchronous branch peaks at
-    # eps 0.76) must not report the synchronous maximum as the largest eccentricity
-    from types import SimpleNamespace
-
-    from rjcalc_service.sweep import _largest_eccentricity
-
-    def branch(kind: str, eps: list[float], stable: list[bool]) -> SimpleNamespace:
-        return SimpleNamespace(kind=kind, eccentricity_ratio=eps, stable=stable)
-
-    synchronous = branch("synchronous", [0.3, 0.76, 0.5], [True, True, False])
-    assert _largest_eccentricity(SimpleNamespace(branches=[synchronous], zones=[])) == 0.76
-    zone = object()
-    assert _largest_eccentricity(SimpleNamespace(branches=[synchronous], zones=[zone])) is None
-    whirl = branch("whirl", [0.9, 0.95], [True, True])  # the exact method gives the whirl
-    both = SimpleNamespace(branches=[synchronous, whirl], zones=[zone])
-    assert _largest_eccentricity(both) == 0.95

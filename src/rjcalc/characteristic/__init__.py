@@ -7,12 +7,14 @@ from .loaded import loaded_afc
 from .methods import METHODS, AfcOptions, afc, resolve_method
 from .paper import PaperResult, paper_afc, paper_method
 from .result import AfcBranch, AfcResult, Event, Run, Zone
+from .summary import AfcSummary, summarise
 
 __all__ = [
     "METHODS",
     "AfcBranch",
     "AfcOptions",
     "AfcResult",
+    "AfcSummary",
     "Event",
     "PaperResult",
     "Run",
@@ -22,5 +24,6 @@ __all__ = [
     "paper_afc",
     "paper_method",
     "resolve_method",
+    "summarise",
     "vertical_afc",
 ]

@@ -32,6 +32,7 @@ from .loaded import loaded_afc
 from .paper import paper_method
 from .result import AfcResult
 from .stepped import stepped_afc
+from .summary import summarise
 
 AUTO = "auto"
 
@@ -107,8 +108,9 @@ def afc(
     options: AfcOptions | None = None,
 ) -> AfcResult:
     """The amplitude–frequency characteristic of ``system`` at ``speeds`` [rad/s] (S,), by
-    ``method`` (module docstring), with the validity warnings of :mod:`rjcalc.validity`: the
-    film model's geometry, and near contact at the largest eccentricity of any branch.
+    ``method`` (module docstring), with the validity warnings of :mod:`rjcalc.validity` (the
+    film model's geometry, and near contact at the largest eccentricity of any branch) and the
+    study numbers (:func:`.summary.summarise`).
 
     Raises :class:`~rjcalc.errors.InputError` for an unknown method, a method that cannot
     answer the machine (``exact`` on a horizontal rotor, ``paper`` without an elastic element),
@@ -118,4 +120,8 @@ def afc(
     result = METHODS[name](system, np.asarray(speeds, dtype=float), options or AfcOptions())
     largest = [float(np.nanmax(b.eccentricity_ratio)) for b in result.branches if len(b.speeds)]
     warnings = film_model_warnings(system) + near_contact_warning(max(largest, default=None))
-    return replace(result, warnings=(*result.warnings, *warnings))
+    return replace(
+        result,
+        warnings=(*result.warnings, *warnings),
+        summary=summarise(result, system.bearing.radial_clearance),
+    )

@@ -20,10 +20,13 @@ for all of them, so that a zone means the same thing whichever method computed i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
+
+if TYPE_CHECKING:  # the summary is computed from this module's records
+    from .summary import AfcSummary
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -123,7 +126,8 @@ class AfcResult:
     notes: what the method assumes and shows; warnings: where the result is near the model's
     validity limit; status: 0 everything traced over the range, 1 some branch stopped early,
     -1 a part failed; message: how the run went; details: the method's own result (its extra
-    numbers: truncation, transient runs, the paper's equivalent model).
+    numbers: truncation, transient runs, the paper's equivalent model); summary: the numbers
+    studies compare (:class:`.summary.AfcSummary`: peaks, eccentricity, film thickness).
     """
 
     method: str
@@ -139,6 +143,7 @@ class AfcResult:
     message: str
     warnings: tuple[str, ...] = ()
     details: Any = field(default=None, repr=False)
+    summary: AfcSummary | None = None  # set by :func:`.methods.afc`
 
 
 def build_zones(up: Run, down: Run, events: tuple[Event, ...] | list[Event]) -> list[Zone]:

@@ -17,7 +17,7 @@ Springer 2019, ch. 2; organised like NLvib's ``HB_residual``)::
 with ``D`` the ``d/dtau`` matrix; ``F_film`` by AFT. Massless journals are rows without
 ``M``: harmonic balance handles them as they are. Unknowns are scaled to clearances
 (``u = X / C``) and the residual to a reference force. The Jacobian is exact through the AFT
-(chain rule with the film Jacobian at every sample, that one by central differences).
+(chain rule with the film Jacobian at every sample, :mod:`rjcalc.film.linearisation`).
 ``dR/domega`` uses that every film model is positively homogeneous of degree 1 in (velocity,
 spin) (it depends on ``eps w`` and ``eps'``), so at fixed ``X`` (velocities
 ``omega dz/dtau``) ``dF/domega = F/omega`` exactly.
