@@ -199,7 +199,13 @@ def run_transient(request: TransientRequest) -> TransientResponse:
     }
     warnings = model_warnings(request.system)
     if request.speed is None:
-        result = transient.simulate(system, request.speed_rad_s(), **options)
+        result = transient.simulate(
+            system,
+            request.speed_rad_s(),
+            revolutions=request.revolutions,
+            steady_revolutions=request.steady_revolutions,
+            samples_per_revolution=request.samples_per_revolution,
+        )
         warnings += near_contact_warning(result.max_eccentricity_ratio) + unsettled_warning(result)
         return TransientResponse.from_run(request, result, warnings)
     sweep = transient.stepped_run(

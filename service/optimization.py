@@ -42,7 +42,7 @@ from pydantic import ValidationError
 
 from rjcalc.errors import RjcalcError
 from rjcalc.studies.constraints import band_overlap
-from rjcalc.studies.optimize import Evaluation, Variable, minimize_design
+from rjcalc.studies.optimize import DesignResult, Evaluation, Variable, minimize_design
 
 from . import analyses, sweep
 from .jobs import JobContext, JobStopped
@@ -219,7 +219,7 @@ def _check_corners(request: OptimizeRequest) -> None:
     together where one field's range depends on another (the clearance must stay below the
     journal radius). A choice variable's corners are its smallest and largest value (a grade's,
     its first: grades do not interact)."""
-    ends = [
+    ends: list[list[tuple[str, Value]]] = [
         [(v.path, v.lower), (v.path, v.upper)]
         if isinstance(v, RangeVariable)
         else [(v.path, v.values[0])]
@@ -297,8 +297,9 @@ class _Run:
     def evaluate_batch(self, designs: np.ndarray) -> list[Evaluation]:
         began = time.monotonic()
         batch = [self._prepare(x) for x in designs]
-        ready = [c for c, _ in batch if c.error is None]
-        systems = [s for c, s in batch if c.error is None]
+        pairs = [(c, s) for c, s in batch if s is not None]  # None: the design is invalid
+        ready = [c for c, _ in pairs]
+        systems = [s for _, s in pairs]
         done_before = len(self.candidates)
         total = self.plan.max_evaluations
 
@@ -313,11 +314,11 @@ class _Run:
                 if c.afc is not None:  # the sweep's summary: peaks, eccentricity, film
                     c.summary = sweep.summarise(request, c.afc)
         if self.plan.needs_stability:
-            requests = [self.plan.stability_request(s) for s in systems]
-            maps = self.ctx.evaluate("stability", requests, analyses.run_stability,
+            stability = [self.plan.stability_request(s) for s in systems]
+            maps = self.ctx.evaluate("stability", stability, analyses.run_stability,
                                      on_point=progress)  # fmt: skip
-            for c, out in zip(ready, maps, strict=True):
-                self._attach(c, "stability", out)
+            for c, answer in zip(ready, maps, strict=True):
+                self._attach(c, "stability", answer)
         for c, _ in batch:
             self._score(c)
             c.afc = c.stability = None  # kept by the cache, not in this job's memory
@@ -365,12 +366,15 @@ class _Run:
         for name in self.plan.constraint_names:
             assert c.afc is not None and c.summary is not None
             if name == "min_film_thickness_m":
+                assert limits.min_film_thickness_m is not None  # a named constraint is given
                 value = _number(c.summary.min_film_thickness_m)
                 violation = 1.0 - value / limits.min_film_thickness_m
             elif name == "max_eccentricity_ratio":
+                assert limits.max_eccentricity_ratio is not None
                 value = _number(c.summary.max_eccentricity_ratio)
                 violation = value / limits.max_eccentricity_ratio - 1.0
             else:
+                assert limits.no_self_excited_between_rpm is not None
                 speed = self.plan.request.speed
                 step = (speed.stop_rpm - speed.start_rpm) / (speed.points - 1)
                 zones = [(z.start_rpm, z.end_rpm) for z in c.afc.zones]
@@ -490,7 +494,7 @@ class _Run:
             )
         return out
 
-    def _message(self, result: Any, best: _Candidate) -> str:
+    def _message(self, result: DesignResult, best: _Candidate) -> str:
         text = result.message
         if best.above_range:
             text += (

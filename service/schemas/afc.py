@@ -12,7 +12,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from rjcalc.characteristic import AfcResult, AfcSummary, Zone
+from rjcalc.characteristic import AfcResult, AfcSummary, Run, Zone
 from rjcalc.model import rad_s_to_rpm
 
 from .common import Integer, OutModel, Sanitiser, SpeedRange, StrictModel, integral, relation_error
@@ -145,9 +145,9 @@ class RunOut(OutModel):
     regime: list[Regime]
 
     @classmethod
-    def from_core(cls, run: Any, name: str, clean: Sanitiser) -> RunOut:
+    def from_core(cls, run: Run, name: str, clean: Sanitiser) -> RunOut:
         return cls(
-            speed_rpm=clean.array(f"{name}.speed_rpm", rad_s_to_rpm(np.asarray(run.speeds))),
+            speed_rpm=clean.array(f"{name}.speed_rpm", rpm(run.speeds)),
             rotor_amplitude_m=clean.array(f"{name}.rotor_amplitude_m", run.rotor_amplitude),
             support_amplitude_m=clean.array(f"{name}.support_amplitude_m", run.support_amplitude),
             whirl_ratio=clean.array(f"{name}.whirl_ratio", run.whirl_ratio),
