@@ -41,7 +41,10 @@ On circular orbits these reduce to the closed forms of the table in docs/physics
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import ContactError, InputError
 from ..model import FILM_MODELS, Bearing
@@ -52,6 +55,10 @@ ECCENTRICITY_LIMIT = 0.98
 NEAR_CONTACT_ECCENTRICITY = 0.9
 _CENTRE = 1e-14  # |eps| below which e_r is taken along +x (the force is continuous there)
 _ROOT_TOL = 1e-13  # angle tolerance of the long half-film boundary [rad]
+
+_Arr = npt.NDArray[np.float64]
+#: a film model in dimensionless polar form: ``(eps, a, b) -> (f_r, f_t)``
+_Model = Callable[[_Arr, _Arr, _Arr], tuple[_Arr, _Arr]]
 
 
 def force_scale(bearing: Bearing, viscosity: float) -> float:
@@ -81,7 +88,8 @@ def sommerfeld_angle(theta: np.ndarray, eps: np.ndarray) -> np.ndarray:
     cg = c + eps
     # angle of (cg + i sg) relative to theta, wrapped into (-pi, pi]
     shift = np.arctan2(sg * c - cg * s, cg * c + sg * s)
-    return theta + shift
+    gamma: _Arr = theta + shift
+    return gamma
 
 
 def _antiderivatives(gamma: np.ndarray, eps: np.ndarray) -> dict[str, np.ndarray]:
@@ -118,7 +126,14 @@ def angular_integrals(
 # --- polar decomposition of the state ------------------------------------------------------------
 
 
-def _polar_state(x, y, vx, vy, omega, clearance):
+def _polar_state(
+    x: npt.ArrayLike,
+    y: npt.ArrayLike,
+    vx: npt.ArrayLike,
+    vy: npt.ArrayLike,
+    omega: float | _Arr,
+    clearance: float,
+) -> tuple[_Arr, _Arr, _Arr, _Arr, _Arr]:
     """Dimensionless polar state: eps, e_r components, ``a = eps w``, ``b = 2 eps'``."""
     ex, ey = np.asarray(x, float) / clearance, np.asarray(y, float) / clearance
     dex, dey = np.asarray(vx, float) / clearance, np.asarray(vy, float) / clearance
@@ -138,14 +153,14 @@ def _polar_state(x, y, vx, vy, omega, clearance):
     return eps, ur, ut, a, b
 
 
-def _to_cartesian(f_r, f_t, ur, ut):
+def _to_cartesian(f_r: _Arr, f_t: _Arr, ur: _Arr, ut: _Arr) -> tuple[_Arr, _Arr]:
     return f_r * ur - f_t * ut, f_r * ut + f_t * ur
 
 
 # --- the four models (dimensionless: force / force_scale, rates in 1/s) --------------------------
 
 
-def _short(eps, a, b, half: bool):
+def _short(eps: _Arr, a: _Arr, b: _Arr, half: bool) -> tuple[_Arr, _Arr]:
     """Ocvirk short bearing: ``F_r = (1/2)(a I_sc - b I_cc)``, ``F_t = (1/2)(a I_ss - b I_sc)``.
 
     Full film: integrals over (0, 2 pi). Half film: over ``(theta_1, theta_1 + pi)``,
@@ -163,7 +178,7 @@ def _short(eps, a, b, half: bool):
     return 0.5 * (a * i_sc - b * i_cc), 0.5 * (a * i_ss - b * i_sc)
 
 
-def _long_forces_over(eps, a, b, ints):
+def _long_forces_over(eps: _Arr, a: _Arr, b: _Arr, ints: dict[str, _Arr]) -> tuple[_Arr, _Arr]:
     """Long-bearing force over a region whose ends have ``p = 0`` (integration by parts):
     ``F_r = -R L ∫ p' sin``, ``F_t = R L ∫ p' cos``; in units of ``mu R^3 L / C^2``."""
     kappa = 3.0 * eps / (2.0 + eps**2)
@@ -172,7 +187,7 @@ def _long_forces_over(eps, a, b, ints):
     return f_r, f_t
 
 
-def long_pressure(theta, eps, a, b):
+def long_pressure(theta: _Arr, eps: _Arr, a: _Arr, b: _Arr) -> _Arr:
     """Long-bearing Sommerfeld pressure with ``p(0) = 0``, in units of ``mu (R/C)^2`` [1/s].
 
     ``p = 6 (a P_a(theta) + b P_b(theta))``, ``P_a = ∫_0^theta (cos + kappa)/u^3``,
@@ -184,17 +199,18 @@ def long_pressure(theta, eps, a, b):
     p_a = ints["c"] + kappa * ints["1"]
     u = 1.0 + eps * np.cos(theta)
     p_b = (1.0 - np.cos(theta)) * (1.0 + eps + u) / (2.0 * u**2 * (1.0 + eps) ** 2)
-    return 6.0 * (a * p_a + b * p_b)
+    p: _Arr = 6.0 * (a * p_a + b * p_b)
+    return p
 
 
-def _long_pressure_slope(theta, eps, a, b):
+def _long_pressure_slope(theta: _Arr, eps: _Arr, a: _Arr, b: _Arr) -> _Arr:
     kappa = 3.0 * eps / (2.0 + eps**2)
     return (
         6.0 * (a * (np.cos(theta) + kappa) + b * np.sin(theta)) / (1.0 + eps * np.cos(theta)) ** 3
     )
 
 
-def _long_half(eps, a, b):
+def _long_half(eps: _Arr, a: _Arr, b: _Arr) -> tuple[_Arr, _Arr]:
     """Gümbel film of the long bearing: the Sommerfeld pressure clipped to ``p > 0``.
 
     ``p(0) = p(2 pi) = 0`` and ``p'`` has at most two zeros a period, so ``p`` changes sign at
@@ -231,7 +247,14 @@ def _long_half(eps, a, b):
     return np.where(positive, f_r, 0.0), np.where(positive, f_t, 0.0)
 
 
-def _bracketed_root(fun, slope, lo, hi, f_lo, max_iter: int = 60):
+def _bracketed_root(
+    fun: Callable[[_Arr], _Arr],
+    slope: Callable[[_Arr], _Arr],
+    lo: _Arr,
+    hi: _Arr,
+    f_lo: _Arr,
+    max_iter: int = 60,
+) -> _Arr:
     """Elementwise root of ``fun`` in ``[lo, hi]`` (sign change assumed where it matters):
     Newton steps, falling back to bisection when a step leaves the bracket."""
     lo, hi = lo.copy(), hi.copy()
@@ -255,14 +278,14 @@ def _bracketed_root(fun, slope, lo, hi, f_lo, max_iter: int = 60):
     return x
 
 
-def _long_full(eps, a, b):
+def _long_full(eps: _Arr, a: _Arr, b: _Arr) -> tuple[_Arr, _Arr]:
     """Full Sommerfeld film: ``F_r = -6 pi b/(1-eps^2)^(3/2)``,
     ``F_t = 12 pi a / ((2 + eps^2) sqrt(1 - eps^2))`` (units of ``mu R^3 L / C^2``)."""
     q = 1.0 - eps**2
     return -6.0 * np.pi * b / q**1.5, 12.0 * np.pi * a / ((2.0 + eps**2) * np.sqrt(q))
 
 
-_MODELS = {
+_MODELS: dict[str, _Model] = {
     "short_half": lambda eps, a, b: _short(eps, a, b, half=True),
     "short_full": lambda eps, a, b: _short(eps, a, b, half=False),
     "long_half": _long_half,
@@ -271,7 +294,14 @@ _MODELS = {
 assert set(_MODELS) == set(FILM_MODELS)
 
 
-def film_force_polar(bearing: Bearing, viscosity: float, eps, eps_dot, phi_dot, omega):
+def film_force_polar(
+    bearing: Bearing,
+    viscosity: float,
+    eps: npt.ArrayLike,
+    eps_dot: npt.ArrayLike,
+    phi_dot: npt.ArrayLike,
+    omega: npt.ArrayLike,
+) -> tuple[_Arr, _Arr]:
     """Radial and tangential film force ``(F_r, F_t)`` [N] of one bearing in polar state.
 
     ``eps`` eccentricity ratio, ``eps_dot`` its rate [1/s], ``phi_dot`` the rate of the line of
@@ -288,7 +318,15 @@ def film_force_polar(bearing: Bearing, viscosity: float, eps, eps_dot, phi_dot, 
     return scale * f_r, scale * f_t
 
 
-def film_force(bearing: Bearing, viscosity: float, x, y, vx, vy, omega):
+def film_force(
+    bearing: Bearing,
+    viscosity: float,
+    x: npt.ArrayLike,
+    y: npt.ArrayLike,
+    vx: npt.ArrayLike,
+    vy: npt.ArrayLike,
+    omega: float | _Arr,
+) -> tuple[_Arr, _Arr]:
     """Film force ``(F_x, F_y)`` [N] of one bearing on its journal, Cartesian.
 
     Parameters

@@ -57,7 +57,10 @@ reproduces); Childs, *Turbomachinery Rotordynamics* (Wiley 1993), ch. 3.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from ..model import FILM_MODELS, Bearing
@@ -69,13 +72,20 @@ FD_STEP = 1e-5
 #: the half films, matches the rounding ~1e-16/eps of the general formula).
 CENTRE = 1e-8
 
+_Arr = npt.NDArray[np.float64]
+_Triple = tuple[_Arr, _Arr, _Arr]
+#: ``(f_r, f_t, (f_r,eps, f_r,a, f_r,b), (f_t,eps, f_t,a, f_t,b))``
+_Partials = tuple[_Arr, _Arr, _Triple, _Triple]
+
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])  # multiplication by i in real form (x, y)
 
 
 # --- polar partials ----------------------------------------------------------------------------
 
 
-def _half_film_integrals(theta: np.ndarray, eps: np.ndarray, powers: tuple) -> tuple:
+def _half_film_integrals(
+    theta: _Arr, eps: _Arr, powers: tuple[_Arr, _Arr, _Arr, _Arr]
+) -> tuple[_Triple, _Triple]:
     """Antiderivatives ``"ss"``, ``"sc"``, ``"cc"`` of
     :func:`rjcalc.film.forces._antiderivatives` at ``theta`` (the same expressions, so the force
     is bitwise that of :func:`rjcalc.film.film_force`) and their ``d/deps`` at fixed ``theta``
@@ -98,7 +108,7 @@ def _half_film_integrals(theta: np.ndarray, eps: np.ndarray, powers: tuple) -> t
     return values, slopes
 
 
-def _short_partials(eps, a, b, half: bool):
+def _short_partials(eps: _Arr, a: _Arr, b: _Arr, half: bool) -> _Partials:
     """``(f_r, f_t)`` and the partials ``((f_r,eps, f_r,a, f_r,b), (f_t,eps, f_t,a, f_t,b))``."""
     q = 1.0 - eps**2
     if half:
@@ -123,7 +133,7 @@ def _short_partials(eps, a, b, half: bool):
     return f_r, f_t, radial, tangential
 
 
-def _long_full_partials(eps, a, b):
+def _long_full_partials(eps: _Arr, a: _Arr, b: _Arr) -> _Partials:
     q = 1.0 - eps**2
     g = 12.0 * np.pi / ((2.0 + eps**2) * np.sqrt(q))  # f_t = g a
     dg = g * (eps / q - 2.0 * eps / (2.0 + eps**2))
@@ -132,7 +142,7 @@ def _long_full_partials(eps, a, b):
     return f_r, f_t, radial, (dg * a, g, np.zeros_like(eps))
 
 
-def _fd_partials(model: str, eps, a, b):
+def _fd_partials(model: str, eps: _Arr, a: _Arr, b: _Arr) -> _Partials:
     """Central differences of the polar force in ``(eps, a, b)`` (:data:`FD_STEP` policy)."""
     r = np.hypot(a, b)
     steps = np.stack([np.minimum(FD_STEP * (1.0 - eps), 0.5 * eps), FD_STEP * r, FD_STEP * r])
@@ -146,7 +156,7 @@ def _fd_partials(model: str, eps, a, b):
     return f_r[0], f_t[0], tuple(d_r), tuple(d_t)
 
 
-def _partials(model: str, eps, a, b):
+def _partials(model: str, eps: _Arr, a: _Arr, b: _Arr) -> _Partials:
     if model == "short_half":
         return _short_partials(eps, a, b, half=True)
     if model == "short_full":
@@ -159,7 +169,7 @@ def _partials(model: str, eps, a, b):
 # --- the linearisation ---------------------------------------------------------------------------
 
 
-def _turned(ur, ut, p11, p12, p21, p22, factor: float) -> np.ndarray:
+def _turned(ur: _Arr, ut: _Arr, p11: _Arr, p12: _Arr, p21: _Arr, p22: _Arr, factor: float) -> _Arr:
     """``factor Q P Q^T`` (..., 2, 2), ``Q = [[ur, -ut], [ut, ur]]``, written out entrywise."""
     cc, ss, cs = ur * ur, ut * ut, ur * ut
     out = np.empty((*np.shape(ur), 2, 2))
@@ -171,8 +181,14 @@ def _turned(ur, ut, p11, p12, p21, p22, factor: float) -> np.ndarray:
 
 
 def film_force_derivatives(
-    bearing: Bearing, viscosity: float, x, y, vx, vy, omega
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    bearing: Bearing,
+    viscosity: float,
+    x: npt.ArrayLike,
+    y: npt.ArrayLike,
+    vx: npt.ArrayLike,
+    vy: npt.ArrayLike,
+    omega: float | _Arr,
+) -> tuple[_Arr, _Arr, _Arr]:
     """Film force of one bearing and its derivatives at any states, vectorised.
 
     Parameters
@@ -224,8 +240,14 @@ def film_force_derivatives(
 
 
 def film_coefficients(
-    bearing: Bearing, viscosity: float, x, y, vx, vy, omega
-) -> tuple[np.ndarray, np.ndarray]:
+    bearing: Bearing,
+    viscosity: float,
+    x: npt.ArrayLike,
+    y: npt.ArrayLike,
+    vx: npt.ArrayLike,
+    vy: npt.ArrayLike,
+    omega: float | _Arr,
+) -> tuple[_Arr, _Arr]:
     """Linearised film: stiffness ``K`` [N/m] and damping ``D`` [N s/m], each (..., 2, 2).
 
     ``F(z + dz, z' + dz') ~ F - K dz - D dz'``, i.e. ``K_ij = -dF_i/dz_j``,
