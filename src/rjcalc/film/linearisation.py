@@ -57,8 +57,6 @@ reproduces); Childs, *Turbomachinery Rotordynamics* (Wiley 1993), ch. 3.
 
 from __future__ import annotations
 
-from typing import cast
-
 import numpy as np
 import numpy.typing as npt
 
