@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+import numpy.typing as npt
 
 from .errors import InputError
 
@@ -66,7 +67,7 @@ def _require(
         raise InputError(field, f"must be >= 0, got {value!r}")
 
 
-def check_speeds(speeds, minimum: int = 1) -> np.ndarray:
+def check_speeds(speeds: npt.ArrayLike, minimum: int = 1) -> np.ndarray:
     """Speeds [rad/s] as a float array (S,): 1-D, at least ``minimum``, finite, positive and
     strictly increasing; else :class:`~rjcalc.errors.InputError` on ``speeds``."""
     arr = np.atleast_1d(np.asarray(speeds, dtype=float))

@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import ContactError, InputError
 from ..film.forces import (
@@ -75,7 +76,9 @@ class BearingPoint:
     message: str
 
 
-def static_force_per_speed(bearing: Bearing, viscosity: float, eps) -> tuple:
+def static_force_per_speed(
+    bearing: Bearing, viscosity: float, eps: npt.ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
     """Static film force per unit spin ``(F_r, F_t) / omega`` [N s] at eccentricity ``eps``.
 
     Journal at rest (``eps' = phi' = 0``): the film of :mod:`rjcalc.film` is then linear in
@@ -86,16 +89,24 @@ def static_force_per_speed(bearing: Bearing, viscosity: float, eps) -> tuple:
 
 def _load_capacity_per_speed(bearing: Bearing, viscosity: float, eps: np.ndarray) -> np.ndarray:
     f_r, f_t = static_force_per_speed(bearing, viscosity, eps)
-    return np.hypot(f_r, f_t)
+    capacity: np.ndarray = np.hypot(f_r, f_t)
+    return capacity
 
 
-def _tamed_residual(bearing: Bearing, viscosity: float, eps: np.ndarray, target: np.ndarray):
+def _tamed_residual(
+    bearing: Bearing, viscosity: float, eps: np.ndarray, target: np.ndarray
+) -> np.ndarray:
     """``(|F1(eps)| - W/omega) (1 - eps^2)^2``: same root, but nearly linear in ``eps`` (the
     factor cancels the ``(1 - eps^2)^-k`` growth), so regula falsi converges fast."""
-    return (_load_capacity_per_speed(bearing, viscosity, eps) - target) * (1.0 - eps**2) ** 2
+    residual: np.ndarray = (_load_capacity_per_speed(bearing, viscosity, eps) - target) * (
+        1.0 - eps**2
+    ) ** 2
+    return residual
 
 
-def equilibrium_eccentricity(bearing: Bearing, viscosity: float, speed, load) -> np.ndarray:
+def equilibrium_eccentricity(
+    bearing: Bearing, viscosity: float, speed: npt.ArrayLike, load: npt.ArrayLike
+) -> np.ndarray:
     """Static eccentricity ratio ``eps`` solving ``omega |F1(eps)| = W``, elementwise.
 
     speed [rad/s] > 0 and load [N] >= 0, array_like, broadcast together; returns ``eps`` of the
@@ -160,7 +171,7 @@ class StaticFilm:
         return np.stack([radius * np.sin(self.attitude), -radius * np.cos(self.attitude)])
 
 
-def static_film(bearing: Bearing, viscosity: float, eps) -> StaticFilm:
+def static_film(bearing: Bearing, viscosity: float, eps: npt.ArrayLike) -> StaticFilm:
     """Load capacity, attitude angle and linear coefficients at eccentricities ``eps`` (n,).
 
     One vectorised film evaluation. The film at rest is homogeneous of degree 1 in
@@ -184,7 +195,8 @@ def static_film(bearing: Bearing, viscosity: float, eps) -> StaticFilm:
     turn = np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)  # (n, 2, 2)
 
     def rotated(local: np.ndarray) -> np.ndarray:
-        return turn @ local @ np.swapaxes(turn, -1, -2)
+        out: np.ndarray = turn @ local @ np.swapaxes(turn, -1, -2)
+        return out
 
     return StaticFilm(
         eps=eps,
@@ -195,7 +207,9 @@ def static_film(bearing: Bearing, viscosity: float, eps) -> StaticFilm:
     )
 
 
-def equilibrium_linearisation(bearing: Bearing, viscosity: float, speed, load) -> tuple:
+def equilibrium_linearisation(
+    bearing: Bearing, viscosity: float, speed: npt.ArrayLike, load: npt.ArrayLike
+) -> tuple[StaticFilm, np.ndarray, np.ndarray]:
     """Equilibrium and linear film coefficients of one bearing, vectorised over operating points.
 
     speed [rad/s] (n,) and load [N] (n,) (broadcast). Returns ``(film, K, D)``: the
@@ -211,7 +225,9 @@ def equilibrium_linearisation(bearing: Bearing, viscosity: float, speed, load) -
     return film, speed[:, None, None] * film.stiffness, film.damping
 
 
-def friction_torque(bearing: Bearing, viscosity: float, speed: float, eps: float, f_t: float):
+def friction_torque(
+    bearing: Bearing, viscosity: float, speed: float, eps: float, f_t: float
+) -> float:
     """Viscous torque on the journal [N m], opposing its spin.
 
     ``T = mu omega R^3 L / C  ∫_0^{2 pi} dtheta/(1 + eps cos theta) + e F_t / 2
@@ -228,7 +244,9 @@ def friction_torque(bearing: Bearing, viscosity: float, speed: float, eps: float
     return couette + 0.5 * eps * c * f_t
 
 
-def sommerfeld_number(bearing: Bearing, viscosity: float, speed: float, load: float):
+def sommerfeld_number(
+    bearing: Bearing, viscosity: float, speed: float, load: float
+) -> float | None:
     """``S = mu N L D / W (R/C)^2`` with ``N = omega / (2 pi)`` in rev/s; ``None`` for ``W = 0``."""
     if load == 0.0:
         return None

@@ -11,6 +11,7 @@ forward or backward circular part dominates (:func:`fixed_frame_frequency`).
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from ..film.linearisation import film_coefficients
 from ..model import Bearing, Layout, System
@@ -24,7 +25,13 @@ STABILITY_TOL = 1e-7  # Re(lambda) > STABILITY_TOL * omega counts as unstable (f
 COMPLEX_TOL = 1e-6  # |Im(lambda)| > COMPLEX_TOL * omega: an oscillatory (Hopf-capable) mode
 
 
-def eigenvalues(system: System, eps, frame, spin, neutral: bool) -> np.ndarray:
+def eigenvalues(
+    system: System,
+    eps: npt.ArrayLike,
+    frame: npt.ArrayLike,
+    spin: npt.ArrayLike,
+    neutral: bool,
+) -> np.ndarray:
     """Rotating-frame eigenvalues (P, d) [1/s] at circular orbits; ``neutral`` drops the one
     nearest zero (the free whirl's phase mode, neutral by rotation invariance)."""
     lam = np.linalg.eigvals(rotating_state_matrix(system, eps, frame, spin))
@@ -38,16 +45,22 @@ def eigenvalues(system: System, eps, frame, spin, neutral: bool) -> np.ndarray:
 def unstable_pairs(lam: np.ndarray, omega: np.ndarray) -> np.ndarray:
     """Number of oscillatory eigenvalue pairs with positive real part, (P,)."""
     osc = lam.imag > COMPLEX_TOL * omega[:, None]
-    return np.sum(osc & (lam.real > STABILITY_TOL * omega[:, None]), axis=1)
+    pairs: np.ndarray = np.sum(osc & (lam.real > STABILITY_TOL * omega[:, None]), axis=1)
+    return pairs
 
 
 def is_stable(lam: np.ndarray, omega: np.ndarray) -> np.ndarray:
     """No eigenvalue with ``Re > STABILITY_TOL omega``, (P,) bool."""
-    return np.all(lam.real <= STABILITY_TOL * omega[:, None], axis=1)
+    stable: np.ndarray = np.all(lam.real <= STABILITY_TOL * omega[:, None], axis=1)
+    return stable
 
 
 def orbit_film_coefficients(
-    bearing: Bearing, viscosity: float, eps, frame, spin
+    bearing: Bearing,
+    viscosity: float,
+    eps: npt.ArrayLike,
+    frame: npt.ArrayLike,
+    spin: npt.ArrayLike,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Film stiffness and damping (P, 2, 2) [N/m, N s/m] of one bearing on circular orbits.
 
@@ -68,7 +81,7 @@ def rotating_frame_matrix(
     count: int,
     film_stiffness: np.ndarray,
     film_damping: np.ndarray,
-    frame,
+    frame: npt.ArrayLike,
 ) -> np.ndarray:
     """State matrix (P, d, d) of the linearisation in the frame turning at ``frame`` [rad/s].
 
@@ -95,7 +108,9 @@ def rotating_frame_matrix(
     return first_order_matrix(m2, c_eff, k_eff)
 
 
-def rotating_state_matrix(system: System, eps, frame, spin) -> np.ndarray:
+def rotating_state_matrix(
+    system: System, eps: npt.ArrayLike, frame: npt.ArrayLike, spin: npt.ArrayLike
+) -> np.ndarray:
     """:func:`rotating_frame_matrix` of ``system`` on circular orbits at ``eps`` (P,) turning at
     ``frame`` [rad/s] with spin ``spin`` [rad/s] (film by :func:`orbit_film_coefficients`)."""
     k_f, d_f = orbit_film_coefficients(system.bearing, system.viscosity, eps, frame, spin)

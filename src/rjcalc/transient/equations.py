@@ -119,7 +119,13 @@ class Equations:
         """Film force (2,) [N] of one bearing at a relative state (2,), (2,) and its derivatives
         ``dF/dz`` [N/m], ``dF/dz'`` [N s/m] (2, 2) (:func:`film_force_derivatives`)."""
         force, d_dz, d_dv = film_force_derivatives(
-            self.system.bearing, self.system.viscosity, *rel, *rel_velocity, spin
+            self.system.bearing,
+            self.system.viscosity,
+            rel[0],
+            rel[1],
+            rel_velocity[0],
+            rel_velocity[1],
+            spin,
         )
         return force, d_dz, d_dv
 
@@ -181,13 +187,14 @@ class Equations:
         else:
             film = self._shaft_rows @ q
         n = self.system.n_bearings
-        return (
+        force: np.ndarray = (
             n * self.selector.T @ film
             + self.gravity
             + self.unbalance(t)
             - self.damping @ v
             - self.stiffness @ q
         )
+        return force
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """``y' = [q', M_m^-1 f_m]`` (n_state,)."""
@@ -221,7 +228,8 @@ class Equations:
     def eccentricity(self, y: np.ndarray) -> np.ndarray:
         """Eccentricity ratio of ``y`` (n_state, ...) -> (...)."""
         rel = np.tensordot(self.selector, y[: self.n_real], axes=1)
-        return np.hypot(rel[0], rel[1]) / self.system.bearing.radial_clearance
+        eps: np.ndarray = np.hypot(rel[0], rel[1]) / self.system.bearing.radial_clearance
+        return eps
 
     def full_state(self, t: float, y: np.ndarray) -> np.ndarray:
         """``[q, q']`` (4N,) of state ``y`` at time ``t``."""
