@@ -73,7 +73,8 @@ class FourierBasis:
 
         ``E^+ E = I`` for ``N >= 2H + 1``."""
         weights = np.where(self.orders == 0, 1.0, 2.0) / self.samples
-        return weights[:, None] * self.synthesis.T
+        analysis: np.ndarray = weights[:, None] * self.synthesis.T
+        return analysis
 
     @cached_property
     def derivative(self) -> np.ndarray:
@@ -134,7 +135,9 @@ def peak_over_period(values: np.ndarray) -> np.ndarray:
     return np.where(curvature < 0.0, y0 - (y_plus - y_minus) ** 2 / (8.0 * safe), y0)
 
 
-def orbit_measures(system: System, basis: FourierBasis, coefficients: np.ndarray) -> dict:
+def orbit_measures(
+    system: System, basis: FourierBasis, coefficients: np.ndarray
+) -> dict[str, np.ndarray]:
     """Amplitudes and eccentricity of orbits from their harmonics (docs/conventions.md).
 
     ``coefficients`` (n, P, 2N) [m]. Returns arrays (n,): ``rotor``, ``journal``, ``support``
@@ -147,7 +150,8 @@ def orbit_measures(system: System, basis: FourierBasis, coefficients: np.ndarray
 
     def radius(xy: np.ndarray) -> np.ndarray:  # xy (n, P, 2) -> (n,)
         z = e @ xy[:, 1:]  # (n, G, 2)
-        return np.sqrt(peak_over_period(np.sum(z**2, axis=-1)))
+        out: np.ndarray = np.sqrt(peak_over_period(np.sum(z**2, axis=-1)))
+        return out
 
     lay = system.layout
     coords = coefficients.reshape(coefficients.shape[0], basis.size, lay.n_coords, 2)

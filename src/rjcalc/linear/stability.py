@@ -35,8 +35,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal, overload
 
 import numpy as np
+import numpy.typing as npt
 from scipy.optimize import brentq
 
 from ..errors import InputError
@@ -110,7 +112,13 @@ class StabilityResult:
 # --- assembly --------------------------------------------------------------------------------
 
 
-def linear_system(system: System, film_stiffness, film_damping) -> tuple:
+#: ``(eps or speeds, K_f, D_f)``: one bearing's film at n operating points
+_Film = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def linear_system(
+    system: System, film_stiffness: npt.ArrayLike, film_damping: npt.ArrayLike
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Linearised ``(M, C, K)`` of the machine with given film coefficients of one bearing.
 
     film_stiffness, film_damping (n, 2, 2) [N/m], [N s/m] (or (2, 2)). Returns ``M`` (2N, 2N) and
@@ -120,9 +128,10 @@ def linear_system(system: System, film_stiffness, film_damping) -> tuple:
     select = system.layout.selection
     n = system.n_bearings
 
-    def add_film(structural: np.ndarray, film) -> np.ndarray:
+    def add_film(structural: np.ndarray, film: npt.ArrayLike) -> np.ndarray:
         film = np.asarray(film, float).reshape(-1, 2, 2)
-        return structural + n * np.einsum("ai,kab,bj->kij", select, film, select)
+        out: np.ndarray = structural + n * np.einsum("ai,kab,bj->kij", select, film, select)
+        return out
 
     return mass, add_film(damping, film_damping), add_film(stiffness, film_stiffness)
 
@@ -130,7 +139,7 @@ def linear_system(system: System, film_stiffness, film_damping) -> tuple:
 # --- film at equilibrium ---------------------------------------------------------------------
 
 
-def _film_at_speeds(system: System, speeds: np.ndarray) -> tuple:
+def _film_at_speeds(system: System, speeds: np.ndarray) -> _Film:
     """``(eps, K_f, D_f)`` of one bearing at its static equilibrium, for speeds (n,)."""
     bearing, mu = system.bearing, system.viscosity
     if system.orientation == "vertical":
@@ -142,7 +151,7 @@ def _film_at_speeds(system: System, speeds: np.ndarray) -> tuple:
     return film.eps, stiffness, damping
 
 
-def _film_at_eccentricity(system: System, eps) -> tuple:
+def _film_at_eccentricity(system: System, eps: npt.ArrayLike) -> _Film:
     """``(speeds, K_f, D_f)`` with the static equilibrium at ``eps`` (n,), horizontal rotor.
 
     The speed follows explicitly, ``omega = W / |F1(eps)|`` (no root finding).
@@ -152,7 +161,9 @@ def _film_at_eccentricity(system: System, eps) -> tuple:
     return speeds, speeds[:, None, None] * film.stiffness, film.damping
 
 
-def _scan(system: System, lo: float, hi: float, count: int) -> tuple:
+def _scan(
+    system: System, lo: float, hi: float, count: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``(speeds, eps, K_f, D_f)`` at ``count`` increasing speeds spanning ``[lo, hi]``.
 
     Vertical: geometric in speed. Horizontal: geometric in ``eps`` between its values at ``hi``
@@ -170,7 +181,26 @@ def _scan(system: System, lo: float, hi: float, count: int) -> tuple:
     return speeds, eps, stiffness, damping
 
 
-def _eigenvalues(system: System, film_stiffness, film_damping, vectors: bool = False):
+@overload
+def _eigenvalues(
+    system: System,
+    film_stiffness: npt.ArrayLike,
+    film_damping: npt.ArrayLike,
+    vectors: Literal[False] = False,
+) -> np.ndarray: ...
+@overload
+def _eigenvalues(
+    system: System,
+    film_stiffness: npt.ArrayLike,
+    film_damping: npt.ArrayLike,
+    vectors: Literal[True],
+) -> tuple[np.ndarray, np.ndarray]: ...
+def _eigenvalues(
+    system: System,
+    film_stiffness: npt.ArrayLike,
+    film_damping: npt.ArrayLike,
+    vectors: bool = False,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Finite eigenvalues (n, m) (and state eigenvectors) of the linearised machine."""
     matrix = first_order_matrix(*linear_system(system, film_stiffness, film_damping))
     if vectors:
@@ -214,7 +244,9 @@ def _log_decrement(values: np.ndarray) -> np.ndarray:
     return np.where(oscillatory, -2.0 * np.pi * values.real / safe, overdamped)
 
 
-def _campbell(system: System, speeds: np.ndarray) -> tuple:
+def _campbell(
+    system: System, speeds: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Eigenvalues (n, k), frequencies, log decrements, directions, growth rates (n,), eps (n,)."""
     eps, stiffness, damping = _film_at_speeds(system, speeds)
     values, vectors = _eigenvalues(system, stiffness, damping, vectors=True)
@@ -248,7 +280,9 @@ def modes(system: System, speed: float) -> Modes:
 # --- threshold -------------------------------------------------------------------------------
 
 
-def _growth_and_whirl(system: System, speed: float, stiffness, damping) -> tuple[float, float]:
+def _growth_and_whirl(
+    system: System, speed: float, stiffness: npt.ArrayLike, damping: npt.ArrayLike
+) -> tuple[float, float]:
     values = _eigenvalues(system, stiffness, damping)[0]
     top = values[np.argmax(values.real)]
     return float(top.real), float(abs(top.imag) / speed)
@@ -261,13 +295,13 @@ def _onset_in(system: System, lo: float, hi: float, eps_lo: float, eps_hi: float
     vertical = system.orientation == "vertical"
     if vertical:
 
-        def film(speed: float) -> tuple:
+        def film(speed: float, /) -> tuple[float, np.ndarray, np.ndarray]:
             return (speed, *_film_at_speeds(system, np.array([speed]))[1:])
 
         bracket = (lo, hi)
     else:
 
-        def film(eps: float) -> tuple:
+        def film(eps: float, /) -> tuple[float, np.ndarray, np.ndarray]:
             speeds, stiffness, damping = _film_at_eccentricity(system, eps)
             return float(speeds[0]), stiffness, damping
 
@@ -289,7 +323,13 @@ def _onset_in(system: System, lo: float, hi: float, eps_lo: float, eps_hi: float
     )
 
 
-def _first_onset(system: System, speeds: np.ndarray, growth: np.ndarray, eps: np.ndarray, film):
+def _first_onset(
+    system: System,
+    speeds: np.ndarray,
+    growth: np.ndarray,
+    eps: np.ndarray,
+    film: tuple[np.ndarray, np.ndarray],
+) -> Threshold | None:
     """Threshold from growth rates (n,) on a speed grid (n,): ``None``, the grid start (with
     the film ``(K_f, D_f)`` there) or refined between the last stable and first unstable speed."""
     unstable = np.flatnonzero(growth >= 0.0)
@@ -326,9 +366,11 @@ def threshold_speed(system: System, lo: float, hi: float) -> Threshold | None:
 # --- Campbell map ----------------------------------------------------------------------------
 
 
-def _critical_speeds(system: System, speeds: np.ndarray, frequency, direction) -> np.ndarray:
+def _critical_speeds(
+    system: System, speeds: np.ndarray, frequency: np.ndarray, direction: np.ndarray
+) -> np.ndarray:
     """Speeds where a forward mode's damped frequency equals the spin, refined by brentq."""
-    found = []
+    found: list[float] = []
     excess = frequency - speeds[:, None]
     for i, k in zip(*np.nonzero(np.diff(np.sign(excess), axis=0) != 0), strict=True):
         if not (direction[i, k] == "forward" and direction[i + 1, k] == "forward"):
@@ -343,7 +385,7 @@ def _critical_speeds(system: System, speeds: np.ndarray, frequency, direction) -
     return np.array(sorted(found))
 
 
-def stability_map(system: System, speeds) -> StabilityResult:
+def stability_map(system: System, speeds: npt.ArrayLike) -> StabilityResult:
     """Campbell data, damped critical speeds and the onset of instability over ``speeds``.
 
     speeds (n,) [rad/s], strictly increasing. The threshold is refined between the last stable
