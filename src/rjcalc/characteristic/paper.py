@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from ..film.forces import (
@@ -103,10 +104,12 @@ class PaperResponse:
 _COLUMNS = ("rotor_amplitude", "journal_amplitude", "support_amplitude", "eccentricity_ratio")
 
 
-def _stable_whirl_at(n: int, pieces: list[tuple[AfcBranch, np.ndarray]]) -> list[list]:
+def _stable_whirl_at(
+    n: int, pieces: list[tuple[AfcBranch, np.ndarray]]
+) -> list[list[tuple[float, ...]]]:
     """Per requested speed, the ``(rotor, journal, support, eccentricity, whirl ratio)`` of its
     stable whirl orbits."""
-    found: list[list] = [[] for _ in range(n)]
+    found: list[list[tuple[float, ...]]] = [[] for _ in range(n)]
     for branch, index in pieces:
         ok = branch.stable
         columns = [getattr(branch, c)[ok].tolist() for c in (*_COLUMNS, "whirl_ratio")]
@@ -115,7 +118,9 @@ def _stable_whirl_at(n: int, pieces: list[tuple[AfcBranch, np.ndarray]]) -> list
     return found
 
 
-def _response(sync: AfcBranch, whirl: list[list], descending: bool) -> PaperResponse:
+def _response(
+    sync: AfcBranch, whirl: list[list[tuple[float, ...]]], descending: bool
+) -> PaperResponse:
     order = np.argsort(sync.speeds)
     order = order[::-1] if descending else order
     state, previous = "synchronous", None
@@ -141,7 +146,9 @@ def _response(sync: AfcBranch, whirl: list[list], descending: bool) -> PaperResp
             rows.append([np.nan] * 5)
             regime.append(state)
     cols = np.array(rows, dtype=float).reshape(-1, 5).T
-    return PaperResponse(sync.speeds[order], *cols, regime=np.array(regime))
+    return PaperResponse(
+        sync.speeds[order], cols[0], cols[1], cols[2], cols[3], cols[4], regime=np.array(regime)
+    )
 
 
 _ASSUMPTIONS = (
@@ -181,7 +188,9 @@ def _whirl_branch(model: EquivalentModel, orbits: WhirlOrbits) -> AfcBranch:
     )
 
 
-def _sample_branch(model, grid: WhirlOrbits, speeds):
+def _sample_branch(
+    model: EquivalentModel, grid: WhirlOrbits, speeds: np.ndarray
+) -> tuple[list[tuple[WhirlOrbits, np.ndarray]], list[float]]:
     """Whirl orbits at the requested ``speeds`` per monotone piece, each with the indices of its
     speeds in ``speeds``, and the fold speeds."""
     finite = np.flatnonzero(np.isfinite(grid.speed))
@@ -190,7 +199,7 @@ def _sample_branch(model, grid: WhirlOrbits, speeds):
     chi, spin = grid.chi[finite], grid.speed[finite]
     pieces = _monotone_pieces(spin)
     folds = [_vertex(chi, spin, p.stop - 1) for p in pieces[:-1]]
-    sampled = []
+    sampled: list[tuple[WhirlOrbits, np.ndarray]] = []
     for piece in pieces:
         c, s = chi[piece], spin[piece]
         order = np.argsort(s)
@@ -219,7 +228,11 @@ def _unstable_runs(speeds: np.ndarray, stable: np.ndarray) -> tuple[tuple[float,
 _LOADED_PREFIX = "horizontal rotor treated as unloaded (gravity dropped): "
 
 
-def _summary(onset, whirl_range, model: EquivalentModel) -> str:
+def _summary(
+    onset: tuple[float, float] | None,
+    whirl_range: tuple[float, float] | None,
+    model: EquivalentModel,
+) -> str:
     if whirl_range is None:
         return f"no circular whirl orbit exists (D = {model.damping_ratio:.3g})"
     if onset is None:
@@ -232,7 +245,9 @@ def _summary(onset, whirl_range, model: EquivalentModel) -> str:
     return f"Hopf point at {speed_text(onset[0])}, whirl ratio {onset[1] / onset[0]:.4g}; {text}"
 
 
-def paper_afc(system: System, speeds, *, film_model: str = PAPER_FILM_MODEL) -> PaperResult:
+def paper_afc(
+    system: System, speeds: npt.ArrayLike, *, film_model: str = PAPER_FILM_MODEL
+) -> PaperResult:
     """The paper's (corrected) estimator for ``system`` at spins ``speeds`` [rad/s] (k,).
 
     Maps the system onto eq. (9) (:func:`equivalent_model`, which says what is dropped), gives
@@ -289,7 +304,7 @@ def paper_afc(system: System, speeds, *, film_model: str = PAPER_FILM_MODEL) -> 
     )
 
 
-def paper_method(system: System, speeds) -> AfcResult:
+def paper_method(system: System, speeds: npt.ArrayLike) -> AfcResult:
     """The estimator as an :class:`.result.AfcResult` (``method = "paper"``): its
     branches and events, the run-up and run-down it predicts (in ascending speed) and the zones
     of :func:`.result.build_zones`; ``details`` is the :class:`PaperResult`."""

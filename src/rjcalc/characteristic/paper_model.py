@@ -49,6 +49,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from ..film.forces import film_force_polar
@@ -73,6 +74,7 @@ _SPEED_RTOL = (
 )
 _BRACKET_ULPS = 4.0  # a bracket this many ulp wide in chi has converged
 _FLAT_RTOL = 1e-12  # relative change in spin below which a branch step counts as flat
+_Num = float | np.ndarray  # a scalar or an array of them, broadcast
 #: Coordinates of the eq. (9) model: rotor ``z2`` (0), massless journal ``z3`` (1), rigid bearings.
 LAYOUT = Layout(n_coords=2, disk=0, journal=1, support=None)
 
@@ -80,7 +82,9 @@ LAYOUT = Layout(n_coords=2, disk=0, journal=1, support=None)
 # --- eqs. (11) and (12) --------------------------------------------------------------------------
 
 
-def eq11_residual(a, gamma, chi, alpha, damping):
+def eq11_residual(
+    a: _Num, gamma: _Num, chi: _Num, alpha: _Num, damping: _Num
+) -> tuple[np.ndarray, np.ndarray]:
     """Residuals of the paper's eq. (11) (both lines), dimensionless, arrays broadcast.
 
     ``-a alpha^2 cos g + a cos g - chi + D a alpha sin g`` and
@@ -93,7 +97,9 @@ def eq11_residual(a, gamma, chi, alpha, damping):
     return r1, r2
 
 
-def corrected_eq12(chi, alpha, damping):
+def corrected_eq12(
+    chi: npt.ArrayLike, alpha: npt.ArrayLike, damping: npt.ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
     """The unique solution ``(a, gamma)`` of eq. (11) (docs/physics.md §5, item 6), broadcast.
 
     ``a = chi sqrt((1 + D^2 alpha^2)/((1 - alpha^2)^2 + D^2 alpha^2))`` (rotor amplitude / delta),
@@ -107,7 +113,9 @@ def corrected_eq12(chi, alpha, damping):
     return a, gamma
 
 
-def printed_eq12(chi, alpha, damping):
+def printed_eq12(
+    chi: npt.ArrayLike, alpha: npt.ArrayLike, damping: npt.ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
     """The paper's eq. (12) **as printed — wrong**, kept only to show the error.
 
     ``a = chi^2 (1 + D^2 alpha^2)/((1 - alpha^2)^2 + D^2 alpha^2)`` (the right ``a^2``, not
@@ -121,7 +129,7 @@ def printed_eq12(chi, alpha, damping):
     return a, gamma
 
 
-def whirl_alpha(tan_gamma, damping):
+def whirl_alpha(tan_gamma: npt.ArrayLike, damping: npt.ArrayLike) -> np.ndarray:
     """Whirl frequency ratio ``alpha`` whose corrected-(12) phase has tangent ``tan_gamma``.
 
     Solves ``D alpha^3 cos g - sin g (1 - (1 - D^2) alpha^2) = 0`` for ``alpha > 0`` (``g`` in
@@ -134,8 +142,9 @@ def whirl_alpha(tan_gamma, damping):
     cg = np.where(np.isinf(t), 0.0, np.cos(g))  # exactly 0 at 90°: no cubic term
     sg = np.sin(g)
 
-    def cubic(x):
-        return d * x**3 * cg - sg * (1.0 - (1.0 - d**2) * x**2)
+    def cubic(x: np.ndarray) -> np.ndarray:
+        value: np.ndarray = d * x**3 * cg - sg * (1.0 - (1.0 - d**2) * x**2)
+        return value
 
     # upper bracket: grow until the cubic is positive (it is for large x unless no root exists)
     hi = np.ones_like(g)
@@ -279,13 +288,13 @@ class WhirlOrbits:
     support: np.ndarray
 
 
-def _unit_force(model: EquivalentModel, chi):
+def _unit_force(model: EquivalentModel, chi: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """``(P_e, P_phi)`` of one bearing [N] on a circular orbit at ``w = omega - 2 Omega = 1``."""
     f_r, f_t = film_force_polar(model.bearing, model.viscosity, chi, 0.0, 0.0, 1.0)
     return -f_r, f_t
 
 
-def whirl_orbits(model: EquivalentModel, chi) -> WhirlOrbits:
+def whirl_orbits(model: EquivalentModel, chi: npt.ArrayLike) -> WhirlOrbits:
     """The self-excited whirl branch at eccentricity ratios ``chi`` (k,) (module docstring).
 
     Phase ``tan gamma = P_phi/P_e`` -> ``alpha`` (:func:`whirl_alpha`); corrected (12) -> ``a``;
@@ -360,7 +369,14 @@ def _vertex(x: np.ndarray, y: np.ndarray, i: int) -> float:
     return float(y1 - slope_at_x1**2 / (4.0 * curvature))
 
 
-def _solve_chi(model, chi_lo, chi_hi, speed_lo, speed_hi, targets):
+def _solve_chi(
+    model: EquivalentModel,
+    chi_lo: np.ndarray,
+    chi_hi: np.ndarray,
+    speed_lo: np.ndarray,
+    speed_hi: np.ndarray,
+    targets: np.ndarray,
+) -> np.ndarray:
     """Vectorised Illinois regula falsi for ``omega(chi) = target`` in ``[chi_lo, chi_hi]``.
 
     Stops when every residual is below ``_SPEED_RTOL`` of its target speed or its bracket has
@@ -371,7 +387,7 @@ def _solve_chi(model, chi_lo, chi_hi, speed_lo, speed_hi, targets):
     side = np.zeros_like(targets)
     for _ in range(_SECANT_ITERATIONS):
         denom = np.where(f_hi != f_lo, f_hi - f_lo, 1.0)
-        chi = np.clip(chi_hi - f_hi * (chi_hi - chi_lo) / denom, chi_lo, chi_hi)
+        chi: np.ndarray = np.clip(chi_hi - f_hi * (chi_hi - chi_lo) / denom, chi_lo, chi_hi)
         f = whirl_orbits(model, chi).speed - targets
         collapsed = chi_hi - chi_lo <= _BRACKET_ULPS * np.spacing(chi_hi)
         if np.all((np.abs(f) <= _SPEED_RTOL * targets) | collapsed):
@@ -401,7 +417,7 @@ def centred_film_coefficient(model: EquivalentModel) -> float:
     return float(stiffness[0, 1])
 
 
-def centred_eigenvalues(model: EquivalentModel, speeds) -> np.ndarray:
+def centred_eigenvalues(model: EquivalentModel, speeds: npt.ArrayLike) -> np.ndarray:
     """Eigenvalues ``s`` [1/s] (k, 3) of the equivalent model linearised about the centre.
 
     Massless journal, film ``F = i k_t omega z - 2 k_t z'`` (:func:`centred_film_coefficient`):
@@ -427,10 +443,13 @@ def centred_eigenvalues(model: EquivalentModel, speeds) -> np.ndarray:
     companion = np.zeros((w.size, 3, 3), complex)
     companion[:, 0, :] = -np.stack([coeffs[1], coeffs[2], coeffs[3]], axis=1) / coeffs[0][:, None]
     companion[:, 1, 0] = companion[:, 2, 1] = 1.0
-    return np.linalg.eigvals(companion)
+    eigenvalues: np.ndarray = np.linalg.eigvals(companion)
+    return eigenvalues
 
 
-def synchronous_response(model: EquivalentModel, speeds):
+def synchronous_response(
+    model: EquivalentModel, speeds: npt.ArrayLike
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Linear unbalance response of the equivalent model, complex amplitudes [m], each (k,).
 
     Rotor ``Z2 = m e_u w^2 / (-m w^2 + S nH/(S + nH))``, journal relative ``Zj = S Z2/(S + nH)``,
@@ -480,7 +499,8 @@ def whirl_stable(model: EquivalentModel, orbits: WhirlOrbits) -> np.ndarray:
     """
     eig = rotating_eigenvalues(model, orbits)
     noise = _NEUTRAL_MARGIN * np.abs(eig[:, 0]) + _STABILITY_FLOOR * orbits.whirl
-    return np.max(eig[:, 1:].real, axis=1) <= noise
+    stable: np.ndarray = np.max(eig[:, 1:].real, axis=1) <= noise
+    return stable
 
 
 def rotating_eigenvalues(model: EquivalentModel, orbits: WhirlOrbits) -> np.ndarray:
