@@ -114,7 +114,9 @@ def _orbit_branch(sc: Scaled, curve: Curve, kind: str) -> tuple[OrbitBranch, np.
     return branch, lam
 
 
-def _crossing_rates(sc: Scaled, u: np.ndarray, nu: np.ndarray, k: np.ndarray):
+def _crossing_rates(
+    sc: Scaled, u: np.ndarray, nu: np.ndarray, k: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """At synchronous orbits near ``u`` (P, 1) for speeds ``nu`` (P,): the real part of the
     ``k``-th most unstable oscillatory eigenvalue (P,; NaN where no orbit is found), its
     index, and the eigenvalues and eigenvectors (P, d), (P, d, d). Without unbalance the
@@ -187,6 +189,10 @@ def _hopf_events(sc: Scaled, curve: Curve, lam: np.ndarray, index: int) -> list[
 # --- run-up, run-down, zones ---------------------------------------------------------------------
 
 
+#: a (branch, point) pair: point ``point`` of ``branches[branch]``
+_Option = tuple[int, int]
+
+
 def _options(branches: list[OrbitBranch], kind: str, n_speeds: int) -> list[list[tuple[int, int]]]:
     """For each requested speed, the (branch, point) pairs of that kind at that speed."""
     opts: list[list[tuple[int, int]]] = [[] for _ in range(n_speeds)]
@@ -197,7 +203,9 @@ def _options(branches: list[OrbitBranch], kind: str, n_speeds: int) -> list[list
     return opts
 
 
-def _continuing(branches, options, current):
+def _continuing(
+    branches: list[OrbitBranch], options: list[_Option], current: _Option | None
+) -> _Option | None:
     """The option on the same branch and segment as ``current``, or None."""
     if current is None:
         return None
@@ -207,7 +215,9 @@ def _continuing(branches, options, current):
     return same[0] if same else None
 
 
-def _pick(branches, options, current):
+def _pick(
+    branches: list[OrbitBranch], options: list[_Option], current: _Option | None
+) -> _Option | None:
     """The option continuing ``current``, else the nearest in eccentricity among the stable
     ones (a jump), else among all; None if there is none."""
     if not options:
@@ -220,7 +230,9 @@ def _pick(branches, options, current):
     return min(pool, key=lambda o: abs(branches[o[0]].eccentricity_ratio[o[1]] - eps0))
 
 
-def _walk(branches: list[OrbitBranch], order: np.ndarray, n_speeds: int):
+def _walk(
+    branches: list[OrbitBranch], order: np.ndarray, n_speeds: int
+) -> tuple[list[_Option | None], np.ndarray]:
     """Follow the slow sweep through the speeds in ``order``: (shown (S,) of (branch, point),
     self-excited (S,) bool).
 
@@ -230,9 +242,10 @@ def _walk(branches: list[OrbitBranch], order: np.ndarray, n_speeds: int):
     """
     sync = _options(branches, "synchronous", n_speeds)
     whirl = _options(branches, "whirl", n_speeds)
-    shown: list = [None] * n_speeds
+    shown: list[_Option | None] = [None] * n_speeds
     excited = np.zeros(n_speeds, bool)
-    cur_sync = cur_whirl = None
+    cur_sync: _Option | None = None
+    cur_whirl: _Option | None = None
     for i in order:
         nxt = _continuing(branches, whirl[i], cur_whirl)
         cur_sync = _pick(branches, sync[i], cur_sync)
@@ -253,7 +266,12 @@ def _walk(branches: list[OrbitBranch], order: np.ndarray, n_speeds: int):
     return shown, excited
 
 
-def _response(branches, speeds: np.ndarray, shown, excited) -> Run:
+def _response(
+    branches: list[OrbitBranch],
+    speeds: np.ndarray,
+    shown: list[_Option | None],
+    excited: np.ndarray,
+) -> Run:
     """Columnar :class:`Run` of the points shown; NaN amplitudes where none exists; the whirl
     floor of a point on a whirl branch is the lowest speed of its piece between folds."""
     fields = (
