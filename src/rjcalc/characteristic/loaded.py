@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from ..hbm.aft import FourierBasis, orbit_measures
@@ -101,12 +102,19 @@ def _on_branch(
         if problem is not None:
             coeffs = branch.coefficients[seg][order]
             for i in np.flatnonzero(take):
-                _correct(problem, w, coeffs, float(speeds[i]), out, i)
+                _correct(problem, w, coeffs, float(speeds[i]), out, int(i))
         done |= take
     return out
 
 
-def _correct(problem, w, coeffs, omega: float, out: dict, i: int) -> None:
+def _correct(
+    problem: HarmonicBalance,
+    w: np.ndarray,
+    coeffs: np.ndarray,
+    omega: float,
+    out: dict[str, np.ndarray],
+    i: int,
+) -> None:
     """Newton-correct the orbit at ``omega`` from the harmonics interpolated between the branch
     points ``w`` (m,) with ``coeffs`` (m, P, 2N) [m]; write its measures into ``out[...][i]``."""
     c = problem.clearance
@@ -162,10 +170,13 @@ def _sample(speeds: np.ndarray, count: int) -> np.ndarray:
     """At most ``count`` of ``speeds`` (sorted), evenly spread, ends included."""
     if speeds.size <= count:
         return speeds
-    return speeds[np.unique(np.linspace(0, speeds.size - 1, count).round().astype(int))]
+    sample: np.ndarray = speeds[
+        np.unique(np.linspace(0, speeds.size - 1, count).round().astype(int))
+    ]
+    return sample
 
 
-def _response(speeds, sync, run: SteppedRun | None) -> Run:
+def _response(speeds: np.ndarray, sync: dict[str, np.ndarray], run: SteppedRun | None) -> Run:
     """Stable synchronous points plus the transient points of ``run``, in ascending speed."""
     keep = sync["stable"] & np.isfinite(sync["rotor_amplitude"])
     columns = {
@@ -215,7 +226,7 @@ def _whirl_branch(run: SteppedRun | None) -> AfcBranch | None:
 
 def loaded_afc(
     system: System,
-    speeds,
+    speeds: npt.ArrayLike,
     *,
     harmonics: int | None = None,
     samples: int | None = None,
