@@ -11,7 +11,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
-from typing import Any
 
 import numpy as np
 from pydantic import BaseModel
@@ -19,7 +18,7 @@ from pydantic import BaseModel
 from rjcalc import characteristic, oils, presets, transient, validity
 from rjcalc.characteristic.loaded import HYSTERESIS_PROBES
 from rjcalc.linear import equilibrium, stability
-from rjcalc.validity import near_contact_warning
+from rjcalc.validity import near_contact_warning, unsettled_warning
 
 from .errors import NotFound
 from .schemas.afc import AfcRequest, AfcResponse
@@ -159,34 +158,6 @@ def run_afc(request: AfcRequest) -> AfcResponse:
 def transient_cost(request: TransientRequest) -> float:
     speeds = 1 if request.speed is None else request.speed.points
     return TRANSIENT_COST_PER_REVOLUTION * request.revolutions * speeds
-
-
-#: A synchronous run whose orbit still changes by more than this over the steady window
-#: (``steady_change``, relative) is not settled: twice the 0.5 % agreement the fast methods are
-#: held to, so that a warned-of run is one whose amplitude cannot serve as a reference.
-SETTLED_CHANGE = 0.01
-
-
-def unsettled_warning(result: Any) -> list[str]:
-    """A run called synchronous whose steady window still carries a large non-synchronous share,
-    or whose orbit still changes over the window (a slow drift, e.g. of a soft support, that the
-    spectrum puts in its mean), is a start transient that has not died out (the regime rule of
-    :mod:`rjcalc.transient` calls decaying content synchronous): its amplitudes are not yet the
-    steady ones."""
-    if result.regime != "synchronous":
-        return []
-    share, change = result.nonsynchronous_fraction, result.steady_change
-    if share > transient.SELF_EXCITED_SHARE:
-        return [
-            f"not settled: {share:.0%} of the steady window's motion is non-synchronous and "
-            "decaying; amplitudes are not steady yet: simulate more revolutions"
-        ]
-    if change > SETTLED_CHANGE:
-        return [
-            f"not settled: the orbit still changes by {change:.1%} over the steady window; "
-            "amplitudes are not steady yet: simulate more revolutions"
-        ]
-    return []
 
 
 def run_transient(request: TransientRequest) -> TransientResponse:

@@ -8,7 +8,7 @@ Swagger UI 4.15, which refuses 3.1 documents ("does not specify a valid version 
 wheel's static files are used. The app includes the router with ``docs_url=None``::
 
     app = FastAPI(docs_url=None, ...)
-    app.include_router(service.docs.router)
+    app.include_router(rjcalc_service.docs.router)
 
 The routes are left out of the OpenAPI document: they are not part of the API.
 """

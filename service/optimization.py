@@ -8,7 +8,7 @@ whose :meth:`OptimizePlan.run` is the job (it runs in the job's coordinator thre
 Each candidate design is the request's system with the variables' fields replaced, analysed by
 ONE AFC (amplitude objectives and every constraint) and/or one stability map (the threshold
 objective); a generation's candidates go to the worker pool together through
-:meth:`service.jobs.JobContext.evaluate` (parallel, cached). A candidate whose analysis fails is
+:meth:`~rjcalc_service.jobs.JobContext.evaluate` (parallel, cached). A failed candidate is
 infeasible, its error kept in the result's points.
 
 Definitions (the numbers a client reads): the AFC's are the core's study numbers
@@ -24,7 +24,7 @@ thickness ``C (1 - eps)``), the same as a sweep point's summary; the band constr
 
 Violations are normalised for the optimiser: ``1 - h/h_min``, ``eps/eps_max - 1``, the
 self-excited length over the band's width (or minus the gap to the nearest zone over the width
-when none is inside). Fields are set by path as in a sweep (:func:`service.sweep.with_value`).
+when none is inside). Fields are set by path as in a sweep (:func:`.sweep.with_value`).
 """
 
 from __future__ import annotations
@@ -90,7 +90,7 @@ def _invalid(loc: Sequence[str | int], msg: str) -> RequestValidationError:
 
 
 def with_values(system: SystemIn, changes: Sequence[tuple[str, Value]]) -> SystemIn:
-    """``system`` with the fields at each ``path`` set to ``value`` (``service.sweep``'s path
+    """``system`` with the fields at each ``path`` set to ``value`` (``rjcalc_service.sweep``'s path
     setting, so a path means the same in a sweep and here), re-validated by the schema.
 
     Raises pydantic's ValidationError (a value outside the field's range, an oil viscosity given

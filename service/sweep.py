@@ -5,7 +5,7 @@ name a scalar field of the base system (:func:`scalar_paths`), and every point, 
 request with the swept fields replaced (:func:`with_value`), must pass the same validation as a
 single ``/v1/afc`` or ``/v1/stability`` request (an out-of-range value is reported at
 ``parameters[i].values[j]`` with the field's bound). :meth:`SweepPlan.run` is the job: all
-points go to the worker pool at once (:meth:`service.jobs.JobContext.evaluate`: parallel,
+points go to the worker pool at once (:meth:`rjcalc_service.jobs.JobContext.evaluate`: parallel,
 through the cache shared with the single-request routes, progress = points done), then each
 point is summarised (:func:`summarise`).
 """

@@ -20,9 +20,9 @@ MARKDOWN_REFERENCE = re.compile(r"(?<![\w/.-])((?:[\w.-]+/)*[\w.-]+\.md)\b")
 OUTSIDE = ("DESIGN.md", "DESIGN §", "shared/")
 
 
-def _files() -> list[Path]:
+def _files(sources: list[str] = SOURCES) -> list[Path]:
     out: list[Path] = []
-    for name in SOURCES:
+    for name in sources:
         path = ROOT / name
         if path.is_file():
             out.append(path)
@@ -43,7 +43,7 @@ def _exists(reference: str, where: Path) -> bool:
 def test_every_markdown_reference_exists() -> None:
     missing = [
         f"{path.relative_to(ROOT)}: {ref}"
-        for path in _files()
+        for path in _files([s for s in SOURCES if s != "tests"])  # tests name temporary files
         for ref in MARKDOWN_REFERENCE.findall(path.read_text(errors="replace"))
         if not _exists(ref, path)
     ]

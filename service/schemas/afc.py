@@ -127,7 +127,8 @@ class BranchOut(OutModel):
 
 
 class EventOut(OutModel):
-    """A bifurcation: hopf (whirl onset on a circular orbit), fold (jump), neimark_sacker."""
+    """A bifurcation: hopf (whirl onset on a circular orbit), fold (jump), neimark_sacker (whirl
+    onset of a loaded rotor's periodic orbit), period_doubling."""
 
     kind: str
     speed_rpm: float
@@ -164,7 +165,8 @@ class ZoneOut(OutModel):
     whirl_ratio_max: float | None = Field(description="Largest whirl ratio in the zone")
     max_rotor_amplitude_m: float | None = Field(description="Largest rotor amplitude in the zone")
     onset_rpm: float | None = Field(
-        None, description="Where run-up enters the zone [rpm] (null: not known for this method)"
+        None,
+        description="Where run-up enters the zone [rpm] (null: run-up not self-excited in it)",
     )
     extinction_rpm: float | None = Field(
         None, description="Where run-down leaves the zone [rpm] (null: not self-excited there)"
@@ -201,8 +203,9 @@ class AfcSummaryOut(OutModel):
     )
     max_eccentricity_ratio: float | None = Field(
         description="Max eccentricity ratio over the stable branch points; null (unknown) when "
-        "the AFC has a self-excited zone whose eccentricity the method does not give (hbm "
-        "beyond the onset, transient)"
+        "the AFC has a self-excited zone or an onset and no stable whirl branch gives the "
+        "whirl's eccentricity (transient; hbm without time integration beyond its onset; paper "
+        "where no stable whirl orbit exists)"
     )
     min_film_thickness_m: float | None = Field(
         description="C (1 - max_eccentricity_ratio), C the radial clearance"

@@ -174,8 +174,9 @@ class PointSummary(OutModel):
     )
     max_eccentricity_ratio: float | None = Field(
         description="afc/zones: max eccentricity ratio over the stable branch points; null when "
-        "the AFC has a self-excited zone whose eccentricity the method does not give (hbm beyond "
-        "the onset, transient): an optimisation constraint on it then counts as violated"
+        "the AFC has a self-excited zone or an onset and no stable whirl branch gives the "
+        "whirl's eccentricity (summary.max_eccentricity_ratio of /v1/afc): an optimisation "
+        "constraint on it then counts as violated"
     )
     min_film_thickness_m: float | None = Field(
         description="afc/zones: C (1 - max_eccentricity_ratio), C the point's radial clearance"

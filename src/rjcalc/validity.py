@@ -3,6 +3,7 @@
 * The film model's geometry: the short-bearing (Ocvirk) film is derived for ``L/D -> 0`` and
   the long-bearing (Sommerfeld, Gümbel) film for ``L/D -> infinity``; both overestimate the film
   force elsewhere (docs/physics.md, "Range of validity").
+* Unsettled time integration: a run called synchronous whose steady window still changes.
 * Thin films: at eccentricity ratios of :data:`~rjcalc.film.forces.NEAR_CONTACT_ECCENTRICITY`
   and above the isoviscous rigid-surface film is at its limit.
 """
@@ -11,6 +12,8 @@ from __future__ import annotations
 
 from .film.forces import NEAR_CONTACT_ECCENTRICITY
 from .model import System
+from .transient.equations import SELF_EXCITED_SHARE
+from .transient.integrate import TransientResult
 
 #: L/D above which the short-bearing (Ocvirk) film is a rough approximation.
 SHORT_BEARING_MAX_L_OVER_D = 0.5
@@ -43,5 +46,33 @@ def near_contact_warning(max_eps: float | None) -> list[str]:
             f"near_contact: eccentricity ratio reaches {max_eps:.3g} (>= "
             f"{NEAR_CONTACT_ECCENTRICITY}): the film is thin, the isoviscous rigid-surface "
             "model is at its limit"
+        ]
+    return []
+
+
+#: A synchronous run whose orbit still changes by more than this over the steady window
+#: (``steady_change``, relative) is not settled: twice the 0.5 % agreement the fast methods are
+#: held to, so that a warned-of run is one whose amplitude cannot serve as a reference.
+SETTLED_CHANGE = 0.01
+
+
+def unsettled_warning(result: TransientResult) -> list[str]:
+    """A run called synchronous whose steady window still carries a large non-synchronous share,
+    or whose orbit still changes over the window (a slow drift, e.g. of a soft support, that the
+    spectrum puts in its mean), is a start transient that has not died out (the regime rule of
+    :mod:`rjcalc.transient.spectrum` calls decaying content synchronous): its amplitudes are
+    not yet the steady ones."""
+    if result.regime != "synchronous":
+        return []
+    share, change = result.nonsynchronous_fraction, result.steady_change
+    if share > SELF_EXCITED_SHARE:
+        return [
+            f"not settled: {share:.0%} of the steady window's motion is non-synchronous and "
+            "decaying; amplitudes are not steady yet: simulate more revolutions"
+        ]
+    if change > SETTLED_CHANGE:
+        return [
+            f"not settled: the orbit still changes by {change:.1%} over the steady window; "
+            "amplitudes are not steady yet: simulate more revolutions"
         ]
     return []

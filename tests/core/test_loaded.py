@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
+from rjcalc.branches import AfcBranch
 from rjcalc.characteristic.loaded import _on_branch, loaded_afc
-from rjcalc.characteristic.result import AfcBranch
 from rjcalc.hbm.balance import HbmBranch
 from rjcalc.linear.stability import threshold_speed
 from rjcalc.model import rpm_to_rad_s

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rjcalc.characteristic.result import AfcBranch, AfcResult, Run, Zone
+from rjcalc.branches import AfcBranch
+from rjcalc.characteristic.result import AfcResult, Event, Run, Zone
 from rjcalc.characteristic.summary import summarise
 from rjcalc.studies.constraints import band_overlap
 
@@ -22,7 +23,9 @@ def _branch(kind: str, eps: list[float], stable: list[bool]) -> AfcBranch:
     )  # fmt: skip
 
 
-def _result(branches: list[AfcBranch], zones: list[Zone], runs: bool = False) -> AfcResult:
+def _result(
+    branches: list[AfcBranch], zones: list[Zone], runs: bool = False, onset: float | None = None
+) -> AfcResult:
     run = None
     if runs:
         run = Run(
@@ -30,7 +33,10 @@ def _result(branches: list[AfcBranch], zones: list[Zone], runs: bool = False) ->
             np.array([1e-6, 4e-6]), np.array([0.2, np.nan]), np.ones(2),
             np.array(["synchronous", "near_contact"], dtype=object),
         )  # fmt: skip
-    return AfcResult("exact", tuple(branches), (), run, run, tuple(zones), None, None, (), 0, "")
+    if onset is None and zones:
+        onset = min(z.onset for z in zones if z.onset is not None)
+    events = () if onset is None else (Event("neimark_sacker", onset, 0, 0.47),)
+    return AfcResult("hbm", tuple(branches), events, run, run, tuple(zones), onset, None, (), 0, "")
 
 
 SYNC = _branch("synchronous", [0.3, 0.76, 0.5], [True, True, False])
@@ -48,7 +54,12 @@ def test_largest_eccentricity_is_over_stable_points_and_unknown_without_the_whir
     whirl = _branch("whirl", [0.9, 0.95], [True, True])
     both = summarise(_result([SYNC, whirl], [ZONE]), CLEARANCE)
     assert both.max_eccentricity_ratio == 0.95
-    assert both.onset_whirl_ratio == 0.45
+    assert both.onset_whirl_ratio == 0.45  # the zone the run-up enters at the onset
+    # an onset with no zone (harmonic balance without time integration beyond it): the whirl
+    # is not given, so the eccentricity is unknown; the whirl ratio is the onset event's
+    onset_only = summarise(_result([SYNC], [], onset=120.0), CLEARANCE)
+    assert onset_only.max_eccentricity_ratio is None
+    assert onset_only.onset_whirl_ratio == 0.47
 
 
 def test_peaks_come_from_the_runs_when_there_are_runs() -> None:

@@ -2,12 +2,13 @@
 (:class:`AfcResult`) for the exact vertical method, harmonic balance of loaded rotors with time
 integration beyond the onset, the paper's corrected estimator and time integration alone."""
 
+from ..branches import AfcBranch
 from .circular import vertical_afc
 from .loaded import loaded_afc
 from .methods import METHODS, AfcOptions, afc, resolve_method
 from .paper import PaperResult, paper_afc, paper_method
-from .result import AfcBranch, AfcResult, Event, Run, Zone
-from .summary import AfcSummary, summarise
+from .result import AfcResult, AfcSummary, Event, Run, Zone
+from .summary import summarise
 
 __all__ = [
     "METHODS",

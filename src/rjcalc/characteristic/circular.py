@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..branches import AfcBranch
 from ..continuation.grid import describe_lam, vector_newton
 from ..film.forces import NEAR_CONTACT_ECCENTRICITY
 from ..linear.rotating import (
@@ -37,7 +38,7 @@ from .circular_orbits import (
     synchronous_phase,
     synchronous_residual,
 )
-from .result import AfcBranch, AfcResult, Event, Run, build_zones, onset_and_extinction
+from .result import AfcResult, Event, Run, build_zones, onset_and_extinction
 from .whirl import whirl_curves
 
 #: What the exact method assumes and shows (the notes of its result).

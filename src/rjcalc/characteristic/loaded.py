@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from ..branches import AfcBranch
 from ..errors import InputError
 from ..hbm.aft import FourierBasis, orbit_measures
 from ..hbm.balance import (
@@ -40,7 +41,7 @@ from ..hbm.balance import (
 )
 from ..model import System
 from ..transient.runs import SteppedRun, stepped_run
-from .result import AfcBranch, AfcResult, Event, Run, build_zones, onset_and_extinction
+from .result import AfcResult, Event, Run, build_zones, onset_and_extinction
 
 #: Largest number of speeds integrated in time per sweep direction in unstable regions.
 WHIRL_SAMPLES = 8
@@ -253,7 +254,7 @@ def loaded_afc(
     unstable = ~sync_up["stable"]
     options = {"revolutions": revolutions, "steady_revolutions": steady_revolutions}
     up = down = None
-    onset = extinction = None
+    onset = None
     if unstable.any():
         # the stability change that precedes the first unstable grid speed
         onsets = [e.speed for e in hbm.events if e.kind in ("neimark_sacker", "period_doubling")]
@@ -264,8 +265,6 @@ def loaded_afc(
         up = stepped_run(system, hot, direction="up", **options)
         below = speeds[(speeds < hot[0]) & ~unstable][-HYSTERESIS_PROBES:]
         down = stepped_run(system, np.concatenate([below, hot]), direction="down", **options)
-        still = down.speed[down.regime == "self_excited"]
-        extinction = float(still.min()) if still.size else None
     run_up = _response(speeds, sync_up, up)
     run_down = _response(speeds, sync_down, down)
     whirl = _whirl_branch(up)
@@ -296,9 +295,10 @@ def loaded_afc(
         run_up=run_up,
         run_down=run_down,
         zones=tuple(zones),
-        # without time integration beyond it the onset is still the stability change
-        onset=zone_onset if zones else onset,
-        extinction=zone_extinction if zones else extinction,
+        # where the run-up shows no self-excited motion (no time integration beyond the
+        # onset, or a whirl not yet grown there) the onset is still the stability change
+        onset=zone_onset if zone_onset is not None else onset,
+        extinction=zone_extinction,
         notes=notes,
         status=hbm.status,
         message=message,

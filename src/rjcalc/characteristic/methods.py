@@ -28,7 +28,7 @@ from ..errors import InputError
 from ..model import System
 from ..validity import film_model_warnings, near_contact_warning
 from .circular import vertical_afc
-from .loaded import loaded_afc
+from .loaded import REVOLUTIONS, WHIRL_SAMPLES, loaded_afc
 from .paper import paper_method
 from .result import AfcResult
 from .stepped import stepped_afc
@@ -43,12 +43,13 @@ class AfcOptions:
 
     harmonics: HBM truncation (None: adaptive 3, 6, 12, 24); whirl_samples: speeds integrated
     in time per sweep direction where the HBM orbit is unstable (0: none); whirl_revolutions:
-    revolutions of each; revolutions / steady_revolutions: per speed of ``method="transient"``.
+    revolutions of each (the last quarter analysed; the defaults are :func:`.loaded.loaded_afc`'s);
+    revolutions / steady_revolutions: per speed of ``method="transient"``.
     """
 
     harmonics: int | None = None
-    whirl_samples: int = 3
-    whirl_revolutions: int = 60
+    whirl_samples: int = WHIRL_SAMPLES
+    whirl_revolutions: int = REVOLUTIONS
     revolutions: int = 100
     steady_revolutions: int = 30
 
@@ -109,7 +110,8 @@ def afc(
 ) -> AfcResult:
     """The amplitude–frequency characteristic of ``system`` at ``speeds`` [rad/s] (S,), by
     ``method`` (module docstring), with the validity warnings of :mod:`rjcalc.validity` (the
-    film model's geometry, and near contact at the largest eccentricity of any branch) and the
+    film model's geometry, and near contact at the largest eccentricity of any branch or run
+    point) and the
     study numbers (:func:`.summary.summarise`).
 
     Raises :class:`~rjcalc.errors.InputError` for an unknown method, a method that cannot
@@ -118,10 +120,19 @@ def afc(
     """
     name = resolve_method(system, method)
     result = METHODS[name](system, np.asarray(speeds, dtype=float), options or AfcOptions())
-    largest = [float(np.nanmax(b.eccentricity_ratio)) for b in result.branches if len(b.speeds)]
-    warnings = film_model_warnings(system) + near_contact_warning(max(largest, default=None))
+    warnings = film_model_warnings(system) + near_contact_warning(_largest_eccentricity(result))
     return replace(
         result,
         warnings=(*result.warnings, *warnings),
         summary=summarise(result, system.bearing.radial_clearance),
     )
+
+
+def _largest_eccentricity(result: AfcResult) -> float | None:
+    """The largest eccentricity ratio of any branch point or run point (None if none is
+    finite): the runs carry the time-integrated motion that no branch represents."""
+    columns = [b.eccentricity_ratio for b in result.branches]
+    columns += [r.eccentricity_ratio for r in (result.run_up, result.run_down) if r is not None]
+    values = np.concatenate([np.ravel(c) for c in columns] or [np.empty(0)])
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if finite.size else None

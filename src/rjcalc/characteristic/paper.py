@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from ..branches import AfcBranch
 from ..errors import InputError
 from ..film.forces import (
     ECCENTRICITY_LIMIT,
@@ -32,7 +33,7 @@ from .paper_model import (
     whirl_orbits,
     whirl_stable,
 )
-from .result import AfcBranch, AfcResult, Event, Run, build_zones, onset_and_extinction
+from .result import AfcResult, Event, Run, build_zones, onset_and_extinction
 
 # --- the result ----------------------------------------------------------------------------------
 

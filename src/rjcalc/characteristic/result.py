@@ -20,13 +20,12 @@ for all of them, so that a zone means the same thing whichever method computed i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-if TYPE_CHECKING:  # the summary is computed from this module's records
-    from .summary import AfcSummary
+from ..branches import AfcBranch
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -34,26 +33,6 @@ FloatArray = npt.NDArray[np.float64]
 #: multipliers crossing into instability).
 ONSET_EVENTS = ("hopf", "neimark_sacker", "period_doubling")
 REGIMES = ("synchronous", "self_excited", "near_contact")
-
-
-@dataclass(frozen=True)
-class AfcBranch:
-    """One solution branch, columnar arrays of equal length (P,).
-
-    kind: ``"synchronous"`` (unbalance orbit) or ``"whirl"`` (self-excited motion); speeds
-    [rad/s]; rotor/journal/support_amplitude [m]; eccentricity_ratio: largest ``|z_j - z_s|/C``
-    over the orbit; whirl_ratio: orbit frequency / spin (1 for synchronous); stable: by the
-    method's stability analysis (its module says which). Methods add fields by subclassing.
-    """
-
-    kind: str
-    speeds: FloatArray
-    rotor_amplitude: FloatArray
-    journal_amplitude: FloatArray
-    support_amplitude: FloatArray
-    eccentricity_ratio: FloatArray
-    whirl_ratio: FloatArray
-    stable: npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True)
@@ -110,9 +89,26 @@ class Zone:
     end: float
     whirl_ratio_min: float | None
     whirl_ratio_max: float | None
-    max_rotor_amplitude: float
+    max_rotor_amplitude: float | None
     onset: float | None
     extinction: float | None
+
+
+@dataclass(frozen=True)
+class AfcSummary:
+    """The study numbers of one AFC (:mod:`.summary` defines them); None where not given.
+
+    onset, extinction [rad/s]; onset_whirl_ratio; peak_rotor_amplitude, peak_support_amplitude
+    [m]; max_eccentricity_ratio; min_film_thickness [m].
+    """
+
+    onset: float | None
+    extinction: float | None
+    onset_whirl_ratio: float | None
+    peak_rotor_amplitude: float | None
+    peak_support_amplitude: float | None
+    max_eccentricity_ratio: float | None
+    min_film_thickness: float | None
 
 
 @dataclass(frozen=True)
@@ -156,7 +152,9 @@ def build_zones(up: Run, down: Run, events: tuple[Event, ...] | list[Event]) -> 
     first self-excited speed on run-up, refined to the first onset event (:data:`ONSET_EVENTS`)
     in the step before it; the extinction is the lowest self-excited speed on run-down, refined
     to the lower end of the whirl branch shown there (:attr:`Run.whirl_floor`) or, on another
-    motion, to an onset event, when that lies in the step below it.
+    motion, to an onset event, when that lies in the step below it. Each refinement brackets
+    with that run's own previous speed (the runs may visit different speeds). A zone with no
+    finite amplitude (the whirl grows to the wall) has ``max_rotor_amplitude`` None.
     """
     speeds = np.union1d(up.speeds, down.speeds)
     at_up, at_down = _positions(speeds, up), _positions(speeds, down)
@@ -172,7 +170,7 @@ def build_zones(up: Run, down: Run, events: tuple[Event, ...] | list[Event]) -> 
         whirl = np.concatenate([ratio_up, ratio_down])
         whirl = whirl[np.isfinite(whirl) & (whirl != 1.0)]
         amp = np.concatenate([amp_up, amp_down])
-        onset = _onset(speeds, mask_up, onsets, a, b)
+        onset = _onset(speeds, mask_up, at_up, up, onsets, a, b)
         extinction = _extinction(speeds, mask_down, at_down, down, onsets, a, b)
         zones.append(
             Zone(
@@ -180,7 +178,7 @@ def build_zones(up: Run, down: Run, events: tuple[Event, ...] | list[Event]) -> 
                 hi,
                 float(whirl.min()) if whirl.size else None,
                 float(whirl.max()) if whirl.size else None,
-                float(np.nanmax(amp)) if np.isfinite(amp).any() else 0.0,
+                float(np.nanmax(amp)) if np.isfinite(amp).any() else None,
                 onset,
                 extinction,
             )
@@ -214,17 +212,24 @@ def _inside(run: Run, lo: float, hi: float) -> tuple[FloatArray, FloatArray]:
 
 
 def _onset(
-    speeds: FloatArray, excited_up: npt.NDArray[np.bool_], onsets: list[float], a: int, b: int
+    speeds: FloatArray,
+    excited_up: npt.NDArray[np.bool_],
+    at_up: npt.NDArray[np.intp],
+    up: Run,
+    onsets: list[float],
+    a: int,
+    b: int,
 ) -> float | None:
     """First self-excited speed on run-up in ``speeds[a:b]``, refined to the first onset event
-    in the step before it."""
+    in the run-up's step before it (from the previous speed the run-up visited)."""
     hit = a + np.flatnonzero(excited_up[a:b])
     if hit.size == 0:
         return None
     i = int(hit[0])
-    if i == 0:
-        return float(speeds[0])
-    inside = [s for s in onsets if speeds[i - 1] < s <= speeds[i]]
+    j = int(at_up[i])
+    if j == 0:
+        return float(speeds[i])
+    inside = [s for s in onsets if up.speeds[j - 1] < s <= speeds[i]]
     return float(min(inside)) if inside else float(speeds[i])
 
 
@@ -243,9 +248,10 @@ def _extinction(
     if hit.size == 0:
         return None
     i = int(hit[0])
-    if i == 0:
-        return float(speeds[0])
-    floor = np.nan if down.whirl_floor is None else float(down.whirl_floor[at_down[i]])
+    j = int(at_down[i])
+    if j == 0:
+        return float(speeds[i])
+    floor = np.nan if down.whirl_floor is None else float(down.whirl_floor[j])
     ends = [floor] if np.isfinite(floor) else onsets
-    inside = [s for s in ends if speeds[i - 1] <= s <= speeds[i]]
+    inside = [s for s in ends if down.speeds[j - 1] <= s <= speeds[i]]
     return max(inside) if inside else float(speeds[i])

@@ -6,39 +6,21 @@ One definition, used by every sweep point, every optimisation objective and cons
 * peak rotor / support amplitude [m]: the largest over the run-up and run-down; a method without
   runs: the largest over the stable branch points;
 * largest eccentricity ratio: over the stable branch points; *unknown* (None) when the AFC has a
-  self-excited zone and no stable whirl branch, because the method (harmonic balance beyond the
-  onset, time integration) does not give the whirl's eccentricity, which is the largest one: a
-  constraint on it then counts as violated rather than as met;
+  self-excited zone or an onset and no stable whirl branch, because the method (time
+  integration alone, harmonic balance without time integration beyond its onset, the paper's
+  estimator where no stable whirl orbit exists) does not give the whirl's eccentricity, which is
+  the largest one: a constraint on it then counts as violated rather than as met;
 * smallest film thickness [m]: ``C (1 - eps_max)``, ``C`` the radial clearance;
 * onset and extinction: those of the result; onset whirl ratio: the smallest whirl ratio of the
-  first self-excited zone.
+  zone the run-up enters at the onset, else the whirl ratio of the onset event.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import numpy.typing as npt
 
-from .result import AfcResult
-
-
-@dataclass(frozen=True)
-class AfcSummary:
-    """The study numbers of one AFC (module docstring); None where the method gives none.
-
-    onset, extinction [rad/s]; onset_whirl_ratio; peak_rotor_amplitude, peak_support_amplitude
-    [m]; max_eccentricity_ratio; min_film_thickness [m].
-    """
-
-    onset: float | None
-    extinction: float | None
-    onset_whirl_ratio: float | None
-    peak_rotor_amplitude: float | None
-    peak_support_amplitude: float | None
-    max_eccentricity_ratio: float | None
-    min_film_thickness: float | None
+from .result import ONSET_EVENTS, AfcResult, AfcSummary
 
 
 def summarise(result: AfcResult, radial_clearance: float) -> AfcSummary:
@@ -47,7 +29,7 @@ def summarise(result: AfcResult, radial_clearance: float) -> AfcSummary:
     return AfcSummary(
         onset=result.onset,
         extinction=result.extinction,
-        onset_whirl_ratio=result.zones[0].whirl_ratio_min if result.zones else None,
+        onset_whirl_ratio=_onset_whirl_ratio(result),
         peak_rotor_amplitude=_peak(result, "rotor_amplitude"),
         peak_support_amplitude=_peak(result, "support_amplitude"),
         max_eccentricity_ratio=eps,
@@ -68,7 +50,7 @@ def _stable_points(result: AfcResult, name: str) -> list[npt.NDArray[np.float64]
 
 def _largest_eccentricity(result: AfcResult) -> float | None:
     whirl_known = any(b.kind == "whirl" and np.any(b.stable) for b in result.branches)
-    if result.zones and not whirl_known:
+    if (result.zones or result.onset is not None) and not whirl_known:
         return None
     return _largest(_stable_points(result, "eccentricity_ratio"))
 
@@ -78,3 +60,15 @@ def _peak(result: AfcResult, name: str) -> float | None:
     if runs:
         return _largest([getattr(r, name) for r in runs])
     return _largest(_stable_points(result, name))
+
+
+def _onset_whirl_ratio(result: AfcResult) -> float | None:
+    if result.onset is None:
+        return None
+    for zone in result.zones:
+        if zone.onset == result.onset:
+            return zone.whirl_ratio_min
+    at = [
+        e.whirl_ratio for e in result.events if e.kind in ONSET_EVENTS and e.speed == result.onset
+    ]
+    return next((r for r in at if r is not None), None)

@@ -39,7 +39,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.optimize
 
-from ..characteristic.result import AfcBranch
+from ..branches import AfcBranch
 from ..continuation.arclength import continue_branch
 from ..continuation.grid import describe_lam
 from ..errors import ContactError, ConvergenceError, InputError

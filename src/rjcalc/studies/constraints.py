@@ -18,7 +18,8 @@ def band_overlap(
     covered: the self-excited length inside the band, each touching zone counted at least
     ``step`` long (a zone of one grid speed still covers a step); violation: ``covered / width``
     when positive, else ``-gap / width`` with ``gap`` the distance to the nearest zone (the
-    width when there is none). All speeds in one unit (rad/s in the core).
+    width when there is none). All speeds in one unit (``covered`` comes out in it; the
+    violation does not depend on it).
     """
     a, b = band
     width = b - a

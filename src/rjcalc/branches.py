@@ -1,0 +1,34 @@
+"""The solution-branch record every AFC method returns (:class:`AfcBranch`).
+
+It lives below both the harmonic balance (:mod:`rjcalc.hbm`) and the AFC methods
+(:mod:`rjcalc.characteristic`), which extend it, so that neither imports the other's package.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class AfcBranch:
+    """One solution branch, columnar arrays of equal length (P,).
+
+    kind: ``"synchronous"`` (unbalance orbit) or ``"whirl"`` (self-excited motion); speeds
+    [rad/s]; rotor/journal/support_amplitude [m]; eccentricity_ratio: largest ``|z_j - z_s|/C``
+    over the orbit; whirl_ratio: orbit frequency / spin (1 for synchronous); stable: by the
+    method's stability analysis (its module says which). Methods add fields by subclassing.
+    """
+
+    kind: str
+    speeds: FloatArray
+    rotor_amplitude: FloatArray
+    journal_amplitude: FloatArray
+    support_amplitude: FloatArray
+    eccentricity_ratio: FloatArray
+    whirl_ratio: FloatArray
+    stable: npt.NDArray[np.bool_]
