@@ -32,11 +32,11 @@ from .circular_orbits import (
     SPEED_STRETCH,
     Curve,
     Scaled,
-    _curve,
     check_vertical,
     synchronous_curves,
     synchronous_phase,
     synchronous_residual,
+    traced_curve,
 )
 from .result import AfcResult, Event, Run, build_zones, onset_and_extinction
 from .whirl import whirl_curves
@@ -318,7 +318,7 @@ def vertical_afc(system: System, speeds: np.ndarray) -> AfcResult:
     events: list[Event] = []
     for kind, curves in (
         ("synchronous", synchronous_curves(sc, nu)),
-        ("whirl", [_curve(c, c.u[:, 0]) for c in whirl_curves(sc, nu, **CONTINUATION)]),
+        ("whirl", [traced_curve(c, c.u[:, 0]) for c in whirl_curves(sc, nu, **CONTINUATION)]),
     ):
         for curve in curves:
             br, lam = _orbit_branch(sc, curve, kind)

@@ -287,7 +287,7 @@ class Curve:
     nfev: int
 
 
-def _curve(branch: GridBranch, eps: npt.NDArray[np.float64]) -> Curve:
+def traced_curve(branch: GridBranch, eps: npt.NDArray[np.float64]) -> Curve:
     """A :class:`Curve`; a continuation that stalls close to the wall counts as near contact."""
     status, message = branch.status, branch.message
     if status < 0 and eps.size and np.max(eps) >= NEAR_CONTACT_ECCENTRICITY:
@@ -381,7 +381,7 @@ def synchronous_curves(sc: Scaled, nu_grid: npt.NDArray[np.float64]) -> list[Cur
         branch = continue_on_grid(
             fun, [math.log(eps0)], float(nu_grid[i]), nu_grid, stop=_log_guard, **CONTINUATION
         )
-        curves.append(_curve(branch, np.exp(branch.u[:, 0])))
+        curves.append(traced_curve(branch, np.exp(branch.u[:, 0])))
         start = _uncovered_root(curves, roots)
     return _distinct(curves)
 

@@ -23,11 +23,11 @@ from .paper_model import (
     PAPER_FILM_MODEL,
     EquivalentModel,
     WhirlOrbits,
-    _monotone_pieces,
-    _solve_chi,
-    _vertex,
+    branch_vertex,
     centred_eigenvalues,
     equivalent_model,
+    monotone_pieces,
+    solve_chi,
     synchronous_response,
     whirl_onset,
     whirl_orbits,
@@ -198,8 +198,8 @@ def _sample_branch(
     if finite.size < 2:
         return [], []
     chi, spin = grid.chi[finite], grid.speed[finite]
-    pieces = _monotone_pieces(spin)
-    folds = [_vertex(chi, spin, p.stop - 1) for p in pieces[:-1]]
+    pieces = monotone_pieces(spin)
+    folds = [branch_vertex(chi, spin, p.stop - 1) for p in pieces[:-1]]
     sampled: list[tuple[WhirlOrbits, np.ndarray]] = []
     for piece in pieces:
         c, s = chi[piece], spin[piece]
@@ -211,7 +211,7 @@ def _sample_branch(
         cell = np.clip(np.searchsorted(s[order], inside) - 1, 0, s.size - 2)
         lo, hi = order[cell], order[cell + 1]
         lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)
-        root = _solve_chi(model, c[lo], c[hi], s[lo], s[hi], inside)
+        root = solve_chi(model, c[lo], c[hi], s[lo], s[hi], inside)
         along = np.argsort(root)  # ordered along the branch
         sampled.append((whirl_orbits(model, root[along]), index[along]))
     return sampled, folds

@@ -341,7 +341,7 @@ def whirl_onset(model: EquivalentModel) -> tuple[float, float] | None:
     return float(speed), float(whirl)
 
 
-def _monotone_pieces(values: np.ndarray) -> list[slice]:
+def monotone_pieces(values: np.ndarray) -> list[slice]:
     """Slices of ``values`` (finite, (k,)) on which it is monotone, sharing end points.
 
     Steps below ``_FLAT_RTOL`` of the values are round-off (a branch can be flat to O(chi^4) at
@@ -360,7 +360,7 @@ def _monotone_pieces(values: np.ndarray) -> list[slice]:
     return [slice(lo, hi + 1) for lo, hi in zip(bounds[:-1], bounds[1:], strict=True) if hi > lo]
 
 
-def _vertex(x: np.ndarray, y: np.ndarray, i: int) -> float:
+def branch_vertex(x: np.ndarray, y: np.ndarray, i: int) -> float:
     """Extreme value of the parabola through points ``i - 1, i, i + 1`` (a refined fold)."""
     (x0, x1, x2), (y0, y1, y2) = x[i - 1 : i + 2], y[i - 1 : i + 2]
     d01, d12 = (y1 - y0) / (x1 - x0), (y2 - y1) / (x2 - x1)
@@ -369,7 +369,7 @@ def _vertex(x: np.ndarray, y: np.ndarray, i: int) -> float:
     return float(y1 - slope_at_x1**2 / (4.0 * curvature))
 
 
-def _solve_chi(
+def solve_chi(
     model: EquivalentModel,
     chi_lo: np.ndarray,
     chi_hi: np.ndarray,

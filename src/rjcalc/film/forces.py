@@ -126,7 +126,7 @@ def angular_integrals(
 # --- polar decomposition of the state ------------------------------------------------------------
 
 
-def _polar_state(
+def polar_state(
     x: npt.ArrayLike,
     y: npt.ArrayLike,
     vx: npt.ArrayLike,
@@ -285,13 +285,13 @@ def _long_full(eps: _Arr, a: _Arr, b: _Arr) -> tuple[_Arr, _Arr]:
     return -6.0 * np.pi * b / q**1.5, 12.0 * np.pi * a / ((2.0 + eps**2) * np.sqrt(q))
 
 
-_MODELS: dict[str, _Model] = {
+MODEL_FORCES: dict[str, _Model] = {
     "short_half": lambda eps, a, b: _short(eps, a, b, half=True),
     "short_full": lambda eps, a, b: _short(eps, a, b, half=False),
     "long_half": _long_half,
     "long_full": _long_full,
 }
-assert set(_MODELS) == set(FILM_MODELS)
+assert set(MODEL_FORCES) == set(FILM_MODELS)
 
 
 def film_force_polar(
@@ -313,7 +313,7 @@ def film_force_polar(
     )
     if np.any(eps >= 1.0) or np.any(eps < 0.0):
         raise ContactError("eccentricity ratio must lie in [0, 1)")
-    f_r, f_t = _MODELS[bearing.film_model](eps, eps * (omega - 2.0 * phi_dot), 2.0 * eps_dot)
+    f_r, f_t = MODEL_FORCES[bearing.film_model](eps, eps * (omega - 2.0 * phi_dot), 2.0 * eps_dot)
     scale = force_scale(bearing, viscosity)
     return scale * f_r, scale * f_t
 
@@ -338,11 +338,11 @@ def film_force(
 
     Raises :class:`~rjcalc.errors.ContactError` where ``eps >= 1``.
     """
-    if bearing.film_model not in _MODELS:
+    if bearing.film_model not in MODEL_FORCES:
         raise InputError("bearing.film_model", f"must be one of {FILM_MODELS}")
-    eps, ur, ut, a, b = _polar_state(x, y, vx, vy, omega, bearing.radial_clearance)
+    eps, ur, ut, a, b = polar_state(x, y, vx, vy, omega, bearing.radial_clearance)
     eps, a, b = np.broadcast_arrays(eps, a, b)
-    f_r, f_t = _MODELS[bearing.film_model](eps, a, b)
+    f_r, f_t = MODEL_FORCES[bearing.film_model](eps, a, b)
     scale = force_scale(bearing, viscosity)
     fx, fy = _to_cartesian(f_r, f_t, ur, ut)
     return scale * fx, scale * fy

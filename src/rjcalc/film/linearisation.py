@@ -62,7 +62,7 @@ import numpy.typing as npt
 
 from ..errors import InputError
 from ..model import FILM_MODELS, Bearing
-from .forces import _MODELS, _polar_state, force_scale, sommerfeld_angle
+from .forces import MODEL_FORCES, force_scale, polar_state, sommerfeld_angle
 
 #: Relative step of the one finite-difference policy (the ``long_half`` polar partials).
 FD_STEP = 1e-5
@@ -148,7 +148,7 @@ def _fd_partials(model: str, eps: _Arr, a: _Arr, b: _Arr) -> _Partials:
     base = np.stack([eps, a, b])
     unit = np.eye(3).reshape(3, 3, *([1] * eps.ndim))
     probes = np.concatenate([base[None], base + unit * steps, base - unit * steps])  # (7, 3, ...)
-    f_r, f_t = _MODELS[model](*np.moveaxis(probes, 1, 0))
+    f_r, f_t = MODEL_FORCES[model](*np.moveaxis(probes, 1, 0))
     d_r = (f_r[1:4] - f_r[4:]) / (2.0 * steps)
     d_t = (f_t[1:4] - f_t[4:]) / (2.0 * steps)
     return f_r[0], f_t[0], tuple(d_r), tuple(d_t)
@@ -210,7 +210,7 @@ def film_force_derivatives(
     if model not in FILM_MODELS:
         raise InputError("bearing.film_model", f"must be one of {FILM_MODELS}")
     c = bearing.radial_clearance
-    eps, ur, ut, a, b = _polar_state(x, y, vx, vy, omega, c)
+    eps, ur, ut, a, b = polar_state(x, y, vx, vy, omega, c)
     eps, ur, ut, a, b, omega = np.broadcast_arrays(eps, ur, ut, a, b, np.asarray(omega, float))
     f_r, f_t, (r_e, r_a, r_b), (t_e, t_a, t_b) = _partials(model, eps, a, b)
     scale = force_scale(bearing, viscosity)
@@ -231,7 +231,7 @@ def film_force_derivatives(
     )
     d_dv = _turned(ur, ut, r_b, -r_a, t_b, -t_a, 2.0 * factor)
     if np.any(centre):
-        k = float(_MODELS[model](np.zeros(1), np.ones(1), np.zeros(1))[1][0])
+        k = float(MODEL_FORCES[model](np.zeros(1), np.ones(1), np.zeros(1))[1][0])
         d_dz = np.where(centre[..., None, None], factor * k * omega[..., None, None] * _J, d_dz)
         d_dv = np.where(centre[..., None, None], -2.0 * factor * k * np.eye(2), d_dv)
     return force, d_dz, d_dv

@@ -22,7 +22,7 @@ METHODS = {
     "BDF": integrate.BDF,
     "DOP853": integrate.DOP853,
 }
-_STIFF = ("LSODA", "Radau", "BDF")  # solvers that use a Jacobian
+STIFF_METHODS = ("LSODA", "Radau", "BDF")  # solvers that use a Jacobian
 REGIMES = ("synchronous", "self_excited", "near_contact")
 #: Whirl below this fraction of spin counts as sub-synchronous.
 SUBSYNCHRONOUS_RATIO = 0.9
@@ -40,8 +40,8 @@ VERTICAL_START_OFFSET = 0.01
 _NEWTON_VELOCITY_TOL = 1e-10  # massless journal velocity tolerance [x C omega]
 _NEWTON_MAX_ITER = 30
 _NEWTON_MIN_RATE = 0.01  # floor of the remembered contraction rate (stale-Jacobian first step)
-_CONTACT_RETRY_FACTOR = 0.1  # first step after a trial stage touched the wall [x last step]
-_CONTACT_MIN_STEP = 1e-7  # below this step [revolutions] a wall contact is taken as real
+CONTACT_RETRY_FACTOR = 0.1  # first step after a trial stage touched the wall [x last step]
+CONTACT_MIN_STEP = 1e-7  # below this step [revolutions] a wall contact is taken as real
 
 
 # --- the equations of motion ---------------------------------------------------------------------

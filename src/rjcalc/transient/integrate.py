@@ -50,13 +50,13 @@ from ..errors import ContactError, ConvergenceError, InputError
 from ..film.forces import ECCENTRICITY_LIMIT
 from ..model import System
 from .equations import (
-    _CONTACT_MIN_STEP,
-    _CONTACT_RETRY_FACTOR,
-    _STIFF,
+    CONTACT_MIN_STEP,
+    CONTACT_RETRY_FACTOR,
     HARMONIC_BAND,
     METHODS,
     SELF_EXCITED_AMPLITUDE,
     SELF_EXCITED_SHARE,
+    STIFF_METHODS,
     SUBSYNCHRONOUS_RATIO,
     SUSTAINED_RATIO,
     Equations,
@@ -195,8 +195,8 @@ def integrate_steps(
     Stops at ``eps = ECCENTRICITY_LIMIT`` (crossing located by Brent's method on the step's
     dense output: a terminal event). A trial stage that reaches the wall
     (:class:`ContactError`) restarts the solver from the last accepted state with a first step
-    ``_CONTACT_RETRY_FACTOR`` times the last one; once that step falls below
-    ``_CONTACT_MIN_STEP`` revolutions the run stops near contact.
+    ``CONTACT_RETRY_FACTOR`` times the last one; once that step falls below
+    ``CONTACT_MIN_STEP`` revolutions the run stops near contact.
     """
     solver = METHODS[method](eq.rhs, grid[0], y0, grid[-1], **solver_options)
     samples = np.empty((y0.size, grid.size))
@@ -207,8 +207,8 @@ def integrate_steps(
         try:
             message = solver.step()
         except ContactError as exc:
-            last_step *= _CONTACT_RETRY_FACTOR
-            if last_step < _CONTACT_MIN_STEP * period:
+            last_step *= CONTACT_RETRY_FACTOR
+            if last_step < CONTACT_MIN_STEP * period:
                 return Record(grid[:filled], samples[:, :filled], filled, 1, str(exc), nsteps)
             options = {**solver_options, "first_step": last_step}
             solver = METHODS[method](eq.rhs, t_old, y_old, grid[-1], **options)
@@ -277,7 +277,7 @@ def solver_options(
         "atol": atol * c * np.concatenate([np.ones(eq.n_real), np.full(n_massive, speed)]),
         "max_step": period / 8.0 if max_step is None else max_step,
     }
-    if method in _STIFF and n_massive == eq.n_real:
+    if method in STIFF_METHODS and n_massive == eq.n_real:
         options["jac"] = eq.jacobian
     return options
 
