@@ -126,9 +126,12 @@ def _response(
     order = order[::-1] if descending else order
     state, previous = "synchronous", None
     rows, regime = [], []
-    for i in order:
-        synchronous = [float(getattr(sync, c)[i]) for c in _COLUMNS]
-        if whirl[i] and (state != "synchronous" or not sync.stable[i]):
+    # plain floats and bools: this loop runs once per speed
+    columns: list[list[float]] = np.column_stack([getattr(sync, c) for c in _COLUMNS]).tolist()
+    stable: list[bool] = np.asarray(sync.stable, bool).tolist()
+    for i in order.tolist():
+        synchronous = columns[i]
+        if whirl[i] and (state != "synchronous" or not stable[i]):
             # entering from the synchronous response: the smallest orbit; from contact: the
             # largest; already whirling: the orbit nearest in amplitude
             start = 0.0 if state == "synchronous" else np.inf
@@ -137,10 +140,10 @@ def _response(
             state, previous = "self_excited", orbit[0]
             rows.append([w + v for w, v in zip(orbit[:4], synchronous, strict=True)] + [orbit[4]])
             regime.append(state)
-        elif sync.stable[i]:
+        elif stable[i]:
             state, previous = "synchronous", None
             rows.append([*synchronous, 1.0])
-            near = sync.eccentricity_ratio[i] >= NEAR_CONTACT_ECCENTRICITY
+            near = synchronous[3] >= NEAR_CONTACT_ECCENTRICITY  # the eccentricity column
             regime.append("near_contact" if near else "synchronous")
         else:
             state, previous = "near_contact", None

@@ -212,10 +212,12 @@ def film_force_derivatives(
     c = bearing.radial_clearance
     eps, ur, ut, a, b = polar_state(x, y, vx, vy, omega, c)
     eps, ur, ut, a, b, omega = np.broadcast_arrays(eps, ur, ut, a, b, np.asarray(omega, float))
-    f_r, f_t, (r_e, r_a, r_b), (t_e, t_a, t_b) = _partials(model, eps, a, b)
     scale = force_scale(bearing, viscosity)
-    force = scale * np.stack([f_r * ur - f_t * ut, f_r * ut + f_t * ur])
     centre = eps < CENTRE
+    if np.all(centre):  # the exact centre linearisation alone: no partials to compute
+        return _at_centre(model, eps, ur, ut, a, b, omega, scale, scale / c)
+    f_r, f_t, (r_e, r_a, r_b), (t_e, t_a, t_b) = _partials(model, eps, a, b)
+    force = scale * np.stack([f_r * ur - f_t * ut, f_r * ut + f_t * ur])
     safe = np.where(centre, 1.0, eps)
     lever = eps * omega - a
     factor = scale / c
@@ -231,9 +233,34 @@ def film_force_derivatives(
     )
     d_dv = _turned(ur, ut, r_b, -r_a, t_b, -t_a, 2.0 * factor)
     if np.any(centre):
-        k = float(MODEL_FORCES[model](np.zeros(1), np.ones(1), np.zeros(1))[1][0])
+        k = _centre_coefficient(model)
         d_dz = np.where(centre[..., None, None], factor * k * omega[..., None, None] * _J, d_dz)
         d_dv = np.where(centre[..., None, None], -2.0 * factor * k * np.eye(2), d_dv)
+    return force, d_dz, d_dv
+
+
+def _centre_coefficient(model: str) -> float:
+    """``k = f_t(0, 1, 0)`` of the exact centre linearisation (module docstring)."""
+    return float(MODEL_FORCES[model](np.zeros(1), np.ones(1), np.zeros(1))[1][0])
+
+
+def _at_centre(
+    model: str,
+    eps: _Arr,
+    ur: _Arr,
+    ut: _Arr,
+    a: _Arr,
+    b: _Arr,
+    omega: _Arr,
+    scale: float,
+    factor: float,
+) -> tuple[_Arr, _Arr, _Arr]:
+    """Force and derivatives where every state is at the centre (``eps < CENTRE``)."""
+    f_r, f_t = MODEL_FORCES[model](eps, a, b)
+    force = scale * np.stack([f_r * ur - f_t * ut, f_r * ut + f_t * ur])
+    k = _centre_coefficient(model)
+    d_dz = factor * k * omega[..., None, None] * _J * np.ones(eps.shape + (2, 2))
+    d_dv = -2.0 * factor * k * np.eye(2) * np.ones(eps.shape + (2, 2))
     return force, d_dz, d_dv
 
 
