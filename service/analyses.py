@@ -105,7 +105,8 @@ def afc_cost(request: AfcRequest) -> float:
     points = request.speed.points
     if method == "transient":
         revolutions = request.transient.revolutions
-        return TRANSIENT_COST_PER_REVOLUTION * TRANSIENT_SWEEPS * revolutions * points
+        factor = stiffness_factor(request.system, float(request.speed.rad_s()[0]))
+        return TRANSIENT_COST_PER_REVOLUTION * factor * TRANSIENT_SWEEPS * revolutions * points
     if method == "hbm":
         return AFC_COST_PER_SPEED["hbm"] * hbm_work_factor(request) * points + hbm_whirl_cost(
             request
@@ -155,9 +156,24 @@ def run_afc(request: AfcRequest) -> AfcResponse:
 # --- transient -----------------------------------------------------------------------------------
 
 
+#: Stiffness ratio (:func:`rjcalc.transient.stiffness_ratio`) up to which a revolution costs
+#: :data:`TRANSIENT_COST_PER_REVOLUTION` (every preset over its range stays below it).
+STIFFNESS_RATIO_FREE = 1.0e5
+
+
+def stiffness_factor(system: SystemIn, lowest_rad_s: float) -> float:
+    """How many times dearer than a preset's a revolution of this machine is: its stiffness
+    ratio at the lowest speed of the run over :data:`STIFFNESS_RATIO_FREE` (at least 1)."""
+    return max(
+        1.0, transient.stiffness_ratio(system.to_core(), lowest_rad_s) / STIFFNESS_RATIO_FREE
+    )
+
+
 def transient_cost(request: TransientRequest) -> float:
     speeds = 1 if request.speed is None else request.speed.points
-    return TRANSIENT_COST_PER_REVOLUTION * request.revolutions * speeds
+    lowest = request.speed_rad_s() if request.speed is None else float(request.speed.rad_s()[0])
+    per_revolution = TRANSIENT_COST_PER_REVOLUTION * stiffness_factor(request.system, lowest)
+    return per_revolution * request.revolutions * speeds
 
 
 def run_transient(request: TransientRequest) -> TransientResponse:

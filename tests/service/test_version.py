@@ -44,5 +44,5 @@ def test_a_change_of_the_core_or_the_package_version_is_a_new_version(tmp_path: 
     shutil.copytree(CORE, core, ignore=shutil.ignore_patterns("__pycache__"))
     before = version.model_version((core, SERVICE), "1.0")
     assert version.model_version((core, SERVICE), "1.1") != before
-    (core / "film.py").write_text((core / "film.py").read_text() + "\n# a changed model\n")
+    (core / "model.py").write_text((core / "model.py").read_text() + "\n# a changed model\n")
     assert version.model_version((core, SERVICE), "1.0") != before

@@ -1,7 +1,7 @@
 """Time integration of the full nonlinear equations: one speed, stepped and ramped runs."""
 
 from .equations import SELF_EXCITED_SHARE
-from .integrate import TransientResult, simulate
+from .integrate import TransientResult, simulate, stiffness_ratio
 from .runs import RampResult, SteppedRun, ramp, stepped_run
 
 __all__ = [
@@ -12,4 +12,5 @@ __all__ = [
     "ramp",
     "simulate",
     "stepped_run",
+    "stiffness_ratio",
 ]

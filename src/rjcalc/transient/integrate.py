@@ -46,8 +46,9 @@ import numpy as np
 import numpy.typing as npt
 from scipy import optimize
 
-from ..errors import ContactError, ConvergenceError, InputError
+from ..errors import ContactError, ConvergenceError, InputError, RjcalcError
 from ..film.forces import ECCENTRICITY_LIMIT
+from ..linear.stability import modes
 from ..model import System
 from .equations import (
     CONTACT_MIN_STEP,
@@ -418,3 +419,19 @@ def _summarise(
         nsteps=record.nsteps,
         steady_start=steady_start,
     )
+
+
+def stiffness_ratio(system: System, speed: float) -> float:
+    """Fastest rate of the machine linearised about its equilibrium at ``speed``, over the
+    spin: ``max |lambda| / omega`` (dimensionless; :func:`rjcalc.linear.stability.modes`).
+
+    The work of a time integration per revolution grows with it (the stiff solver's steps and
+    Newton iterations follow the fastest mode's start transient): measured 20-27 ms per
+    revolution up to about 1e5 (every preset over its range), over 6 s per revolution at 2e7 (a
+    1 ug rotor on a metre-long film at 1 rpm). 1.0 where no equilibrium exists (the run itself
+    then reports the contact)."""
+    try:
+        eigenvalues = modes(system, speed).eigenvalues
+    except RjcalcError:
+        return 1.0
+    return float(np.max(np.abs(eigenvalues), initial=0.0)) / speed
