@@ -305,7 +305,8 @@ def plot_transient(value: Any, fig: Any) -> None:
     time_ms = [t * MS_PER_S for t in time]
     series.plot(time_ms, microns(ts.rotor_x_m), linewidth=0.6, label="rotor x")
     series.plot(time_ms, microns(ts.rotor_y_m), linewidth=0.6, label="rotor y")
-    series.axvspan(ts.steady_from_s * MS_PER_S, time_ms[-1], color="0.9", label="steady window")
+    if time_ms:  # a run stopped at its start (contact) has no series to shade
+        series.axvspan(ts.steady_from_s * MS_PER_S, time_ms[-1], color="0.9", label="steady window")
     series.set_xlabel("time [ms]")
     series.set_ylabel("displacement [µm]")
     series.legend(fontsize="small", ncols=3, loc="upper right")

@@ -57,6 +57,11 @@ CHEAP = Settings(
     max_transient_revolutions=50,
     cache_size=64,
     log_level="ERROR",
+    # the work is bounded by the deployment's own time limit, well inside the client's 10 s read
+    # timeout: a generated machine whose analysis would run for minutes (a transient of a
+    # micro-gram rotor on a metre-long film, found here) is stopped and answered 504
+    # deadline_exceeded, a documented deployment limit, instead of stalling the suite
+    time_limit_s=5.0,
 )
 
 #: 422 ``type``s that may answer a request valid against the document (module docstring).
@@ -74,7 +79,12 @@ CONFIG = schemathesis.Config.from_dict(
     {
         "seed": SEED,
         "generation": {"mode": "all", "deterministic": True, "database": "none"},
-        "checks": {"enabled": True, "positive_data_acceptance": {"enabled": False}},
+        "checks": {
+            "enabled": True,
+            "positive_data_acceptance": {"enabled": False},
+            # 504 deadline_exceeded: the deployment's time limit (CHEAP), documented per route
+            "not_a_server_error": {"expected-statuses": ["2xx", "3xx", "4xx", "504"]},
+        },
     }
 )
 
