@@ -351,12 +351,10 @@ def centre_eigenvalues(system, omega):
     return np.linalg.eigvals(np.vstack([top, -np.linalg.solve(m2, np.hstack([k2, c2]))]))
 
 
-def test_whirl_branch_starts_at_the_centre_threshold_and_shows_hysteresis():
-    # elastic damped supports: the centred journal is stable at low speed; the free whirl
-    # grows out of the centre where it loses stability (Hopf of the centre), and the
-    # unbalance orbit keeps the rotor synchronous well beyond: a whirl that is present on
-    # run-down persists below the run-up onset (hysteresis)
-    system = jeffcott(support=Support(0.075, 14500.0, 21.0))
+def test_free_whirl_branch_starts_at_the_centre_threshold():
+    # elastic damped supports, no unbalance: the centred journal is stable at low speed; the
+    # free whirl grows out of the centre where it loses stability (Hopf of the centre)
+    system = jeffcott(unbalance=0.0, support=Support(0.075, 14500.0, 21.0))
     speeds = np.linspace(600.0, 2100.0, 301)
     afc = vertical_afc(system, speeds)
     whirl = [b for b in afc.branches if b.kind == "whirl"]
@@ -385,21 +383,13 @@ def test_whirl_branch_starts_at_the_centre_threshold_and_shows_hysteresis():
     lam = centre_eigenvalues(system, threshold)
     critical = lam[np.argmax(lam.real)]
     assert_allclose(wb.whirl_ratio[start], abs(critical.imag) / threshold, rtol=1e-3)
-    # hysteresis as a user sees it: the synchronous orbit loses stability (Hopf) on run-up;
-    # on run-down the whirl persists down to the whirl branch end
-    zone = [z for z in afc.zones if z.end == speeds[-1]][0]
-    hopf = [e.speed for e in afc.events if e.kind == "hopf"]
-    assert zone.onset in hopf
-    assert zone.extinction == pytest.approx(wb.speeds[start], rel=1e-12)
-    assert zone.extinction < zone.onset
-    between = (speeds > zone.extinction + 5.0) & (speeds < zone.onset - 5.0)
-    assert np.all(afc.run_up.regime[between] == "synchronous")
-    assert np.all(afc.run_down.regime[between] == "self_excited")
-    # what run-down shows there is the free whirl: its ratio and amplitude
-    shown = np.flatnonzero(between)[0]
-    j = np.flatnonzero(wb.grid == shown)[0]
-    assert afc.run_down.rotor_amplitude[shown] == wb.rotor_amplitude[j]
-    assert 0.45 < afc.run_down.whirl_ratio[shown] < 0.5
+    # beyond the threshold the centre is unstable: what a user sees is the free whirl
+    beyond = np.flatnonzero(speeds > threshold + 5.0)[0]
+    j = np.flatnonzero(wb.grid == beyond)[0]
+    assert afc.run_up.regime[beyond] == "self_excited"
+    assert afc.run_up.rotor_amplitude[beyond] == wb.rotor_amplitude[j]
+    assert 0.45 < afc.run_up.whirl_ratio[beyond] < 0.5
+    assert afc.notes[-1] == "self-excited orbits: the free circular whirl (no unbalance), exact"
 
 
 def random_system(rng, model):

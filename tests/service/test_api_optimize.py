@@ -232,8 +232,9 @@ BAND = [900.0, 1500.0]
 
 
 def test_no_self_excited_band_constraint(client: TestClient) -> None:
-    # paper-interpreted (vertical, exact circular orbits: cheap): light support damping leaves a
-    # whirl zone over ~930-1500 rpm, enough damping removes it (single calls below say which)
+    # paper-interpreted (vertical, exact method: ~3 s an AFC with its whirl families, so a small
+    # search): light support damping leaves a whirl zone over ~930-1500 rpm, enough damping
+    # removes it (single calls below say which)
     speed = {"start_rpm": 100.0, "stop_rpm": 2000.0, "points": 40}
     system = preset_system(client, "paper-interpreted")
     body = {
@@ -242,7 +243,7 @@ def test_no_self_excited_band_constraint(client: TestClient) -> None:
         "variables": [{"path": DAMPING, "lower": 5.0, "upper": 2000.0, "scale": "log"}],
         "objective": {"kind": "peak_rotor_amplitude"},
         "constraints": {"no_self_excited_between_rpm": BAND},
-        "options": {"population": 6, "max_generations": 4},
+        "options": {"population": 5, "max_generations": 3},
     }
     result = finished(client, body)
     assert result["feasible"]

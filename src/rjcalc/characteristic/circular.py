@@ -14,9 +14,11 @@ import numpy as np
 
 from ..branches import AfcBranch
 from ..continuation.grid import describe_lam, vector_newton
+from ..errors import RjcalcError
 from ..film.forces import NEAR_CONTACT_ECCENTRICITY
 from ..linear.rotating import (
     COMPLEX_TOL,
+    STABILITY_TOL,
     eigenvalues,
     fixed_frame_frequency,
     is_stable,
@@ -40,14 +42,21 @@ from .circular_orbits import (
 )
 from .result import AfcResult, Event, Run, build_zones, onset_and_extinction
 from .whirl import whirl_curves
+from .whirl_orbits import (
+    SPEED_PIECES,
+    WhirlFamily,
+    free_whirl_family,
+    hopf_family,
+    same_family,
+)
 
 #: What the exact method assumes and shows (the notes of its result).
 NOTES = (
     "exact circular orbits of the unloaded isotropic rotor, continued through folds; "
     "stability from the rotating-frame eigenvalues",
-    "in a self-excited regime the run-up/run-down amplitudes are those of the free "
-    "circular whirl (no unbalance)",
 )
+#: What it says of a rotor without unbalance, whose self-excited orbit is the free whirl.
+FREE_WHIRL_NOTE = "self-excited orbits: the free circular whirl (no unbalance), exact"
 
 # --- results ------------------------------------------------------------------------------------
 
@@ -63,15 +72,24 @@ class OrbitBranch(AfcBranch):
     ``|z_j - z_s|/C``; whirl_ratio: whirl frequency / spin speed (1 for synchronous); stable:
     no rotating-frame eigenvalue with positive real part; fold: refined fold points; grid:
     index of the requested speed (-1 for a fold or an end point off the grid); segment: the
-    piece between folds. All (P,). status/message: how the continuation ended (0 end of the
-    range, 2 stopped by the near-contact/centre guard, -1 failed).
+    piece between folds; growth_rate [1/s]: the largest real part of the orbit's exponents
+    (rotating-frame eigenvalues of a circular orbit, Floquet exponents of a whirl with
+    unbalance; the neutral phase mode dropped): ``1/growth_rate`` is the e-folding time of a
+    departure from an unstable orbit. All (P,). status/message: how the continuation ended
+    (0 end of the range, 2 stopped by the near-contact/centre guard, -1 failed); wall_ends:
+    the points where the branch stopped at the eccentricity limit.
+
+    kind ``"whirl"`` is whirl with unbalance (:mod:`.whirl_orbits`) for a rotor with
+    unbalance, the free circular whirl (:mod:`.whirl`) without.
     """
 
     fold: np.ndarray
     grid: np.ndarray
     segment: np.ndarray
+    growth_rate: np.ndarray
     status: int
     message: str
+    wall_ends: tuple[int, ...] = ()
 
 
 def _amplitudes(sc: Scaled, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -105,14 +123,36 @@ def _orbit_branch(sc: Scaled, curve: Curve, kind: str) -> tuple[OrbitBranch, np.
         eps,
         ratio,
         is_stable(lam, spin),
-        curve.fold,
-        curve.grid,
-        curve.segment,
-        curve.status,
+        fold=curve.fold,
+        grid=curve.grid,
+        segment=curve.segment,
+        growth_rate=np.max(lam.real, axis=1, initial=-np.inf),
+        status=curve.status,
         # the continuation runs in SPEED_STRETCH * omega / omega_ref: report speeds
-        describe_lam(curve.message, lambda s: speed_text(s / SPEED_STRETCH * sc.omega_ref)),
+        message=describe_lam(curve.message, lambda s: speed_text(s / SPEED_STRETCH * sc.omega_ref)),
     )
     return branch, lam
+
+
+def _family_branch(family: WhirlFamily) -> OrbitBranch:
+    """A whirl-with-unbalance family (:mod:`.whirl_orbits`) as a branch."""
+    return OrbitBranch(
+        "whirl",
+        family.speeds,
+        family.rotor_amplitude,
+        family.journal_amplitude,
+        family.support_amplitude,
+        family.eccentricity_ratio,
+        family.whirl_ratio,
+        family.growth_rate <= STABILITY_TOL * family.speeds,
+        fold=family.fold,
+        grid=family.grid,
+        segment=family.segment,
+        growth_rate=family.growth_rate,
+        status=family.status,
+        message=family.message,
+        wall_ends=family.wall_ends,
+    )
 
 
 def _crossing_rates(
@@ -232,38 +272,49 @@ def _pick(
 
 
 def _walk(
-    branches: list[OrbitBranch], order: np.ndarray, n_speeds: int
+    branches: list[OrbitBranch], order: np.ndarray, speeds: np.ndarray
 ) -> tuple[list[_Option | None], np.ndarray]:
     """Follow the slow sweep through the speeds in ``order``: (shown (S,) of (branch, point),
     self-excited (S,) bool).
 
     Synchronous while its orbit is stable (jumping at folds); when it loses stability the
-    whirl takes over (the stable free whirl of largest amplitude); the whirl stays while its
-    branch continues stable, even where the synchronous orbit is stable again (hysteresis).
+    whirl takes over: the stable whirl orbit nearest in eccentricity to the orbit left (by
+    continuity: the small orbit of a supercritical Hopf point, the large one where it is
+    subcritical); the whirl stays while its branch continues stable, even where the
+    synchronous orbit is stable again (hysteresis). Where no stable orbit exists, the nearest
+    point where a whirl branch met the eccentricity limit (the motion runs into the wall:
+    near contact), else the unstable synchronous orbit.
     """
+    n_speeds = speeds.size
     sync = _options(branches, "synchronous", n_speeds)
     whirl = _options(branches, "whirl", n_speeds)
+    walls = [(b, j) for b, br in enumerate(branches) for j in br.wall_ends]
     shown: list[_Option | None] = [None] * n_speeds
     excited = np.zeros(n_speeds, bool)
     cur_sync: _Option | None = None
     cur_whirl: _Option | None = None
+    last: _Option | None = None
     for i in order:
         nxt = _continuing(branches, whirl[i], cur_whirl)
         cur_sync = _pick(branches, sync[i], cur_sync)
         if nxt is not None and branches[nxt[0]].stable[nxt[1]]:
             cur_whirl, shown[i], excited[i] = nxt, nxt, True
-            continue
-        cur_whirl = None
-        if cur_sync is not None and branches[cur_sync[0]].stable[cur_sync[1]]:
-            shown[i] = cur_sync
-            continue
-        stable_whirl = [o for o in whirl[i] if branches[o[0]].stable[o[1]]]
-        excited[i] = True
-        if stable_whirl:
-            cur_whirl = max(stable_whirl, key=lambda o: branches[o[0]].rotor_amplitude[o[1]])
-            shown[i] = cur_whirl
+        elif cur_sync is not None and branches[cur_sync[0]].stable[cur_sync[1]]:
+            cur_whirl, shown[i] = None, cur_sync
         else:
-            shown[i] = cur_sync
+            stable_whirl = [o for o in whirl[i] if branches[o[0]].stable[o[1]]]
+            excited[i] = True
+            eps0 = 0.0 if last is None else branches[last[0]].eccentricity_ratio[last[1]]
+            cur_whirl = min(
+                stable_whirl,
+                key=lambda o: abs(branches[o[0]].eccentricity_ratio[o[1]] - eps0),
+                default=None,
+            )
+            wall = min(
+                walls, key=lambda o: abs(branches[o[0]].speeds[o[1]] - speeds[i]), default=None
+            )
+            shown[i] = cur_whirl or wall or cur_sync
+        last = shown[i] if shown[i] is not None else last
     return shown, excited
 
 
@@ -298,6 +349,86 @@ def _response(
     return Run(speeds, regime=regime, self_excited=excited, whirl_floor=floor, **cols)
 
 
+def _whirl_branches(
+    sc: Scaled, sync: list[Curve], events: list[Event], speeds: np.ndarray
+) -> tuple[list[OrbitBranch], list[str]]:
+    """The self-excited branches and what to say about them.
+
+    Without unbalance: the free circular whirl. With it: the whirl-with-unbalance families
+    (:mod:`.whirl_orbits`) born at every Hopf point of the synchronous orbit and through every
+    free-whirl curve, each once (a Hopf point another family already ends on, a curve whose
+    start lies on a traced family, are not traced again). A free-whirl curve from which no
+    orbit with the machine's unbalance is reached (the unbalance quenches that whirl) gives
+    no branch, and the notes say so.
+    """
+    nu = speeds / sc.omega_ref
+    free = [traced_curve(c, c.u[:, 0]) for c in whirl_curves(sc, nu, **CONTINUATION)]
+    if sc.forcing == 0.0:
+        return [_orbit_branch(sc, c, "whirl")[0] for c in free], [FREE_WHIRL_NOTE]
+    near = 2.0 * float(speeds[-1] - speeds[0]) / SPEED_PIECES  # two continuation steps
+    families: list[WhirlFamily] = []
+    failed: list[str] = []
+    for event in events:
+        if event.kind != "hopf" or event.branch is None:
+            continue
+        if any(abs(h - event.speed) < near for f in families for h in f.hopf_ends):
+            continue
+        eps = _synchronous_eps(sc, sync[event.branch], event.speed)
+        try:
+            family = None if eps is None else hopf_family(sc, eps, event.speed, speeds)
+        except (RjcalcError, np.linalg.LinAlgError) as exc:
+            failed.append(f"from the Hopf point at {speed_text(event.speed)}: {exc}")
+            continue
+        if family is not None and not same_family(family, families):
+            families.append(family)
+    quenched = []
+    for curve in free:
+        try:
+            family, started = free_whirl_family(sc, curve, speeds, families)
+        except (RjcalcError, np.linalg.LinAlgError) as exc:
+            failed.append(f"from a free whirl: {exc}")
+            continue
+        if family is not None and not same_family(family, families):
+            families.append(family)
+        elif not started:
+            quenched.append(curve)
+    notes = _whirl_notes(sc, families, quenched)
+    notes += [f"a self-excited search failed ({reason})" for reason in failed]
+    return [_family_branch(f) for f in families], notes
+
+
+def _whirl_notes(sc: Scaled, families: list[WhirlFamily], quenched: list[Curve]) -> list[str]:
+    """What the self-excited search found and covered (:func:`_whirl_branches`)."""
+    notes = [
+        "self-excited orbits searched from every Hopf point of the synchronous orbit and from "
+        "every free circular whirl (no unbalance) carried to the unbalance"
+    ]
+    if families:
+        harmonics = "/".join(map(str, sorted({f.harmonics for f in families})))
+        change = max(f.truncation_change for f in families)
+        notes.append(
+            "self-excited orbits: whirl with unbalance, periodic in the frame turning with the "
+            f"spin (autonomous harmonic balance, {harmonics} harmonics; doubling them changes "
+            f"the amplitudes by {change:.2g}), stability by Hill's method"
+        )
+    for curve in quenched:
+        low, high = (speed_text(float(v) * sc.omega_ref) for v in (curve.nu.min(), curve.nu.max()))
+        notes.append(
+            f"the free whirl between {low} and {high} is not a state of this rotor: no orbit "
+            "with its unbalance was reached from it (the unbalance quenches that whirl)"
+        )
+    return notes
+
+
+def _synchronous_eps(sc: Scaled, curve: Curve, omega: float) -> float | None:
+    """Eccentricity of the synchronous orbit of ``curve`` at ``omega`` [rad/s] (Newton from
+    the nearest point of the curve); None if not found."""
+    nu = omega / sc.omega_ref
+    k = int(np.argmin(np.abs(curve.nu - nu)))
+    u, ok = vector_newton(synchronous_residual(sc), curve.u[k : k + 1], np.array([nu]))
+    return float(np.exp(u[0, 0])) if ok[0] else None
+
+
 def vertical_afc(system: System, speeds: np.ndarray) -> AfcResult:
     """Amplitude–frequency characteristic of a vertical rotor by exact circular orbits.
 
@@ -316,20 +447,19 @@ def vertical_afc(system: System, speeds: np.ndarray) -> AfcResult:
     nu = speeds / sc.omega_ref
     branches: list[OrbitBranch] = []
     events: list[Event] = []
-    for kind, curves in (
-        ("synchronous", synchronous_curves(sc, nu)),
-        ("whirl", [traced_curve(c, c.u[:, 0]) for c in whirl_curves(sc, nu, **CONTINUATION)]),
-    ):
-        for curve in curves:
-            br, lam = _orbit_branch(sc, curve, kind)
-            index = len(branches)
-            branches.append(br)
-            events += [Event("fold", float(s), index) for s in br.speeds[br.fold]]
-            if kind == "synchronous":
-                events += _hopf_events(sc, curve, lam, index)
+    sync = synchronous_curves(sc, nu)
+    for curve in sync:
+        br, lam = _orbit_branch(sc, curve, "synchronous")
+        events += [Event("fold", float(s), len(branches)) for s in br.speeds[br.fold]]
+        events += _hopf_events(sc, curve, lam, len(branches))
+        branches.append(br)
+    whirls, notes = _whirl_branches(sc, sync, events, speeds)
+    for br in whirls:
+        events += [Event("fold", float(s), len(branches)) for s in br.speeds[br.fold]]
+        branches.append(br)
     events.sort(key=lambda e: e.speed)
-    up_shown, up_exc = _walk(branches, np.arange(len(speeds)), len(speeds))
-    down_shown, down_exc = _walk(branches, np.arange(len(speeds))[::-1], len(speeds))
+    up_shown, up_exc = _walk(branches, np.arange(len(speeds)), speeds)
+    down_shown, down_exc = _walk(branches, np.arange(len(speeds))[::-1], speeds)
     run_up = _response(branches, speeds, up_shown, up_exc)
     run_down = _response(branches, speeds, down_shown, down_exc)
     zones = build_zones(run_up, run_down, events)
@@ -351,7 +481,7 @@ def vertical_afc(system: System, speeds: np.ndarray) -> AfcResult:
         zones=tuple(zones),
         onset=onset,
         extinction=extinction,
-        notes=NOTES,
+        notes=NOTES + tuple(notes),
         status=1 if incomplete else 0,
         message="; ".join(incomplete) or "all branches traced over the range",
     )

@@ -116,6 +116,50 @@ def film_force_and_jacobian(
     return film_force_derivatives(bearing, viscosity, z[0], z[1], v[0], v[1], omega)
 
 
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])  # multiplication by i in real form (x, y)
+
+
+def film_harmonics(
+    bearing: Bearing,
+    viscosity: float,
+    basis: FourierBasis,
+    zh: np.ndarray,
+    rate: float,
+    spin: float,
+    frame: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Harmonics of the film force of one bearing on a periodic orbit, by AFT, with their
+    exact Jacobians (Krack & Gross 2019, §3.3: the chain rule through the samples).
+
+    Parameters
+    ----------
+    zh : (P, 2) Fourier coefficients of journal minus sleeve [m] in ``tau = rate t``.
+    rate : frequency of the orbit [rad/s] (``d/dt = rate d/dtau``).
+    spin : shaft speed [rad/s].
+    frame : speed [rad/s] of the coordinate frame the orbit is written in (0: fixed). The film
+        force is rotation-covariant, so in a frame turning at ``frame`` it is the fixed-frame
+        force at the velocity ``rate dz/dtau + frame J z`` (``J``: the turn by +90°).
+
+    Returns
+    -------
+    f_hat : (P, 2) force harmonics [N].
+    jac : (P, 2, 2, P) ``d f_hat[q, i] / d zh[p, j]`` [N/m], through displacement and velocity.
+    jac_v : (P, 2, 2, P) the Galerkin projection of ``dF/dv`` [N s/m] (Hill's ``J1`` term).
+    """
+    z = (basis.synthesis @ zh).T
+    v = rate * (basis.synthesis @ (basis.derivative @ zh)).T + frame * (_J @ z)
+    force, k_z, k_v = film_force_and_jacobian(bearing, viscosity, z, v, spin)
+    f_hat = basis.analysis @ force.T  # (P, 2)
+    # d F_hat[q, i] / d zh[p, j] = sum_n E+[q, n] K[n, i, j] E[n, p], for K = dF/dz, dF/dv
+    if frame:
+        k_z = k_z + frame * (k_v @ _J)
+    k_all = np.concatenate((k_z, k_v), axis=2).reshape(basis.samples, 8)
+    weighted = basis.analysis[:, :, None] * k_all[None]  # (P, N, 8)
+    j4 = (weighted.transpose(0, 2, 1) @ basis.synthesis).reshape(basis.size, 2, 4, basis.size)
+    j_z, j_v = j4[:, :, :2], j4[:, :, 2:]  # (q, i, j, p)
+    return f_hat, j_z + rate * (j_v @ basis.derivative), j_v
+
+
 def default_samples(harmonics: int) -> int:
     """AFT samples for ``H`` harmonics: a power of two >= 8 H (>= 16), well above 2H+1 so the
     film force's higher harmonics alias little; the doubling check verifies it."""
@@ -136,20 +180,23 @@ def peak_over_period(values: np.ndarray) -> np.ndarray:
 
 
 def orbit_measures(
-    system: System, basis: FourierBasis, coefficients: np.ndarray
+    system: System, basis: FourierBasis, coefficients: np.ndarray, about_mean: bool = True
 ) -> dict[str, np.ndarray]:
     """Amplitudes and eccentricity of orbits from their harmonics (docs/conventions.md).
 
     ``coefficients`` (n, P, 2N) [m]. Returns arrays (n,): ``rotor``, ``journal``, ``support``
     (``max_tau |z(tau) - c_0|`` [m], 0 for a rigid support) and ``eccentricity`` (``max_tau
     |z_j - z_s| / C``), each evaluated on ``AMPLITUDE_GRID`` samples and refined
-    (:func:`peak_over_period`).
+    (:func:`peak_over_period`). With ``about_mean=False`` the radii are ``max |z(tau)|``: an
+    orbit written in the frame turning with the spin, whose fixed-frame radius that is (its
+    mean turns with the frame and averages out in the fixed frame).
     """
     tau = 2.0 * np.pi * np.arange(AMPLITUDE_GRID) / AMPLITUDE_GRID
-    e = synthesis_matrix(basis.harmonics, tau)[:, 1:]  # oscillating part only
+    first = 1 if about_mean else 0
+    e = synthesis_matrix(basis.harmonics, tau)[:, first:]
 
     def radius(xy: np.ndarray) -> np.ndarray:  # xy (n, P, 2) -> (n,)
-        z = e @ xy[:, 1:]  # (n, G, 2)
+        z = e @ xy[:, first:]  # (n, G, 2)
         out: np.ndarray = np.sqrt(peak_over_period(np.sum(z**2, axis=-1)))
         return out
 

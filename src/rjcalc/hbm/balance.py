@@ -33,20 +33,20 @@ import logging
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import cast
+from typing import Protocol, Self, TypeVar, cast
 
 import numpy as np
 import numpy.typing as npt
 import scipy.optimize
 
 from ..branches import AfcBranch
-from ..continuation.arclength import continue_branch
+from ..continuation.arclength import StopGuard, continue_branch
 from ..continuation.grid import describe_lam
 from ..errors import ContactError, ConvergenceError, InputError
 from ..film.forces import ECCENTRICITY_LIMIT, force_scale
 from ..linear.equilibrium import static_equilibrium
 from ..model import System, check_speeds, speed_text
-from .aft import FourierBasis, default_samples, film_force_and_jacobian, orbit_measures
+from .aft import FourierBasis, default_samples, film_harmonics, orbit_measures
 from .hill import floquet_exponents
 
 logger = logging.getLogger(__name__)
@@ -73,6 +73,42 @@ EVENT_XTOL = 1e-7  # relative speed tolerance of a refined event
 #: |Im lambda| / omega within this of 0 (multiplier +1: fold) or of 1/2 (multiplier -1: period
 #: doubling) makes a critical Floquet multiplier real
 REAL_MULTIPLIER_TOL = 1e-6
+
+
+#: ``residual(u, omega) -> (R, dR/du, dR/domega)`` of a harmonic-balance problem (scaled).
+Residual = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]
+
+
+class Balance(Protocol):
+    """What Newton's method and the continuation of this module need of a harmonic-balance
+    problem: the fixed-frame synchronous orbit (:class:`HarmonicBalance`) or the orbit in the
+    frame turning with the spin (:class:`rjcalc.hbm.rotating.RotatingBalance`)."""
+
+    def residual(self, u: npt.NDArray[np.float64], omega: float) -> Residual: ...
+
+    def max_eccentricity(self, u: npt.NDArray[np.float64]) -> float: ...
+
+
+class Truncated(Balance, Protocol):
+    """A :class:`Balance` on a Fourier basis whose truncation can be checked by doubling."""
+
+    @property
+    def basis(self) -> FourierBasis: ...
+
+    @property
+    def clearance(self) -> float: ...
+
+    @property
+    def size(self) -> int: ...
+
+    def resized(
+        self, basis: FourierBasis, u: npt.NDArray[np.float64]
+    ) -> tuple[Self, npt.NDArray[np.float64]]: ...
+
+    def measures(self, u: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[np.float64]]: ...
+
+
+_T = TypeVar("_T", bound=Truncated)
 
 
 @dataclass(frozen=True)
@@ -138,19 +174,10 @@ class HarmonicBalance:
         """Film term by AFT: ``F_film`` (P 2N,) [N] and its Jacobians (P 2N, P 2N) [N/m]
         with respect to ``X`` through displacements (incl. velocity ``omega D X``) and the
         projected velocity Jacobian ``<dF/dq'>`` [N s/m] (Hill's ``J1``)."""
-        basis = self.basis
         zh = self.relative_coefficients(u)  # (P, 2)
-        z = (basis.synthesis @ zh).T
-        v = omega * (basis.synthesis @ (basis.derivative @ zh)).T
-        bearing = self.system.bearing
-        force, k_z, k_v = film_force_and_jacobian(bearing, self.system.viscosity, z, v, omega)
-        f_hat = (basis.analysis @ force.T) @ self._operators["gen"].T  # (P, 2N)
-        # d F_hat[q, i] / d zh[p, j] = sum_n E+[q, n] K[n, i, j] E[n, p], for K = dF/dz, dF/dv
-        k_all = np.concatenate((k_z, k_v), axis=2).reshape(basis.samples, 8)
-        weighted = basis.analysis[:, :, None] * k_all[None]  # (P, N, 8)
-        j4 = (weighted.transpose(0, 2, 1) @ basis.synthesis).reshape(basis.size, 2, 4, basis.size)
-        j_z, j_v = j4[:, :, :2], j4[:, :, 2:]  # (q, i, j, p)
-        j_disp = j_z + omega * (j_v @ basis.derivative)
+        bearing, viscosity = self.system.bearing, self.system.viscosity
+        f_rel, j_disp, j_v = film_harmonics(bearing, viscosity, self.basis, zh, omega, omega)
+        f_hat = f_rel @ self._operators["gen"].T  # (P, 2N)
         jac, jac_v = self._lift(j_disp), self._lift(j_v)
         return f_hat.ravel(), jac, jac_v
 
@@ -193,6 +220,11 @@ class HarmonicBalance:
         """Floquet exponents [1/s] of the orbit ``u`` at ``omega`` by Hill's method."""
         return floquet_exponents(*self.hill_matrices(u, omega), self.basis, self.n_coords)
 
+    def measures(self, u: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[np.float64]]:
+        """Amplitudes and eccentricity (:func:`.aft.orbit_measures`) of orbits ``u`` (n, P 2N)."""
+        coeffs = u.reshape(u.shape[0], self.basis.size, self.n_coords) * self.clearance
+        return orbit_measures(self.system, self.basis, coeffs)
+
     def resized(
         self, basis: FourierBasis, u: npt.NDArray[np.float64]
     ) -> tuple[HarmonicBalance, npt.NDArray[np.float64]]:
@@ -215,7 +247,7 @@ class NewtonResult:
     message: str
 
 
-def newton(problem: HarmonicBalance, u0: npt.NDArray[np.float64], omega: float) -> NewtonResult:
+def newton(problem: Balance, u0: npt.NDArray[np.float64], omega: float) -> NewtonResult:
     """Newton's method on ``R(u, omega) = 0`` at fixed speed, with the step halved while the
     trial orbit would pass ``film.ECCENTRICITY_LIMIT`` (the film is never evaluated there)."""
     u = u0.copy()
@@ -295,7 +327,10 @@ class HbmAfc:
 
 
 @dataclass(frozen=True)
-class _Sweep:
+class Sweep:
+    """One continued run of orbits, in arclength order, and how it ended (status as
+    :class:`rjcalc.continuation.Branch`)."""
+
     speeds: npt.NDArray[np.float64]  # (n,) rad/s, in arclength order
     u: npt.NDArray[np.float64]  # (n, P 2N)
     folds: npt.NDArray[np.int_]  # indices k: a fold lies between points k and k + 1
@@ -304,21 +339,28 @@ class _Sweep:
     message: str
 
 
-def _segment(
-    problem: HarmonicBalance,
+def segment(
+    problem: Balance,
     u0: npt.NDArray[np.float64],
     speeds: npt.NDArray[np.float64],
     start: float,
     du: float,
     direction: float = 1.0,
-) -> _Sweep:
+    speed_unit: float | None = None,
+    guard: StopGuard | None = None,
+    max_steps: int | None = None,
+) -> Sweep:
     """One pseudo-arclength run (:func:`rjcalc.continuation.continue_branch`) from the orbit
     ``u0`` at ``start`` (heading up in speed for ``direction > 0``) until it leaves
-    ``[speeds[0], speeds[-1]]``, in scaled variables: one unit of arclength is one
-    grid spacing of ``speeds`` or ``du`` clearances in the coefficients, whichever comes first.
-    The guard stops the run where the orbit's eccentricity reaches ``film.ECCENTRICITY_LIMIT``;
-    that point is dropped (never accepted beyond the limit)."""
-    dw = float(np.min(np.diff(speeds)))
+    ``[speeds[0], speeds[-1]]``, in scaled variables: one unit of arclength is ``speed_unit``
+    [rad/s] (default one grid spacing of ``speeds``) or ``du`` clearances in the coefficients,
+    whichever comes first. The run stops where the orbit's eccentricity reaches
+    ``film.ECCENTRICITY_LIMIT`` or ``guard(u, omega)`` gives a reason; that point is dropped
+    (never accepted beyond the limit). ``max_steps`` defaults to
+    ``CONTINUATION_STEPS_PER_SPEED`` per requested speed plus ``CONTINUATION_EXTRA_STEPS``."""
+    dw = float(np.min(np.diff(speeds))) if speed_unit is None else speed_unit
+    if max_steps is None:
+        max_steps = CONTINUATION_STEPS_PER_SPEED * speeds.size + CONTINUATION_EXTRA_STEPS
 
     def residual(
         v: npt.NDArray[np.float64], lam: float
@@ -329,7 +371,7 @@ def _segment(
     def near_contact(v: npt.NDArray[np.float64], lam: float) -> str | None:
         if problem.max_eccentricity(du * v) >= ECCENTRICITY_LIMIT:
             return f"near contact: the orbit reaches eps = {ECCENTRICITY_LIMIT}"
-        return None
+        return None if guard is None else guard(du * v, dw * lam)
 
     branch = continue_branch(
         residual,
@@ -339,7 +381,7 @@ def _segment(
         direction=direction,
         ds=1.0,
         ds_max=1.0,
-        max_steps=CONTINUATION_STEPS_PER_SPEED * speeds.size + CONTINUATION_EXTRA_STEPS,
+        max_steps=max_steps,
         tol=NEWTON_TOL / du,
         stop=near_contact,
     )
@@ -348,12 +390,12 @@ def _segment(
         u, lam = u[:-1], lam[:-1]
     folds = branch.folds[branch.folds < lam.size - 1]
     message = describe_lam(branch.message, lambda lam: speed_text(dw * lam))
-    return _Sweep(lam, u, folds, dw * branch.fold_lam[: folds.size], branch.status, message)
+    return Sweep(lam, u, folds, dw * branch.fold_lam[: folds.size], branch.status, message)
 
 
 def _continue(
-    problem: HarmonicBalance, speeds: npt.NDArray[np.float64], u_first: npt.NDArray[np.float64]
-) -> _Sweep:
+    problem: Balance, speeds: npt.NDArray[np.float64], u_first: npt.NDArray[np.float64]
+) -> Sweep:
     """The orbit from ``speeds[0]`` to ``speeds[-1]`` by :func:`_segment`; a run that spends its
     step budget (a long path in the coefficients, e.g. a disk at a lightly damped critical
     speed, many clearances) is resumed from its last point with ``CONTINUATION_U_GROWTH``
@@ -363,19 +405,19 @@ def _continue(
         message = f"no orbit at the first speed: {first.message}"
         empty = np.zeros(0)
         no_folds = cast("npt.NDArray[np.int_]", empty)  # cast: no index in it, its dtype is moot
-        return _Sweep(empty, np.zeros((0, u_first.size)), no_folds, empty, -1, message)
+        return Sweep(empty, np.zeros((0, u_first.size)), no_folds, empty, -1, message)
     du = CONTINUATION_U_STEP
-    part = _segment(problem, first.u, speeds, float(speeds[0]), du)
+    part = segment(problem, first.u, speeds, float(speeds[0]), du)
     parts = [part]
     for _ in range(CONTINUATION_RESTARTS):
         if part.status != 1:
             break
         du *= CONTINUATION_U_GROWTH
         heading = float(np.sign(part.speeds[-1] - part.speeds[-2])) if part.speeds.size > 1 else 1.0
-        part = _segment(problem, part.u[-1], speeds, float(part.speeds[-1]), du, heading)
+        part = segment(problem, part.u[-1], speeds, float(part.speeds[-1]), du, heading)
         parts.append(part)
     offsets = np.cumsum([0] + [p.speeds.size - 1 for p in parts[:-1]])
-    return _Sweep(
+    return Sweep(
         np.concatenate([parts[0].speeds[:1]] + [p.speeds[1:] for p in parts]),
         np.concatenate([parts[0].u[:1]] + [p.u[1:] for p in parts]),
         np.concatenate([p.folds + o for p, o in zip(parts, offsets, strict=True)]).astype(int),
@@ -385,34 +427,31 @@ def _continue(
     )
 
 
-def _check_points(problem: HarmonicBalance, sweep: _Sweep) -> npt.NDArray[np.int_]:
+def _check_points(problem: Truncated, sweep: Sweep) -> npt.NDArray[np.int_]:
     """Indices of the truncation check: ``CHECK_POINTS`` evenly spread, plus the largest rotor
     amplitude and the largest eccentricity."""
-    coeffs = sweep.u.reshape(-1, problem.basis.size, problem.n_coords)
-    measures = orbit_measures(problem.system, problem.basis, coeffs * problem.clearance)
+    measures = problem.measures(sweep.u)
     picks = set(np.linspace(0, sweep.speeds.size - 1, CHECK_POINTS).round().astype(int))
     picks |= {int(np.argmax(measures["rotor"])), int(np.argmax(measures["eccentricity"]))}
     return np.array(sorted(picks))
 
 
-def _doubling_change(
-    problem: HarmonicBalance, speeds: npt.NDArray[np.float64], u: npt.NDArray[np.float64]
-) -> tuple[float, HarmonicBalance, npt.NDArray[np.float64] | None]:
-    """Largest relative change of the amplitudes and eccentricity of the orbits ``u`` (m, P 2N)
+def doubling_change(
+    problem: _T, speeds: npt.NDArray[np.float64], u: npt.NDArray[np.float64]
+) -> tuple[float, _T, npt.NDArray[np.float64] | None]:
+    """Largest relative change of the amplitudes and eccentricity of the orbits ``u`` (m, n)
     at ``speeds`` (m,) when ``H`` and the samples are doubled. Returns it (``inf`` if a doubled
-    orbit is not found), the doubled problem and its orbits (m, P' 2N) (None then)."""
+    orbit is not found), the doubled problem and its orbits (m, n') (None then)."""
     clearance = problem.clearance
     fine_basis = FourierBasis(2 * problem.basis.harmonics, 2 * problem.basis.samples)
-    fine = HarmonicBalance(problem.system, fine_basis, problem.reference_force)
+    fine = problem.resized(fine_basis, u[0])[0]
     u_fine = np.empty((speeds.size, fine.size))
     for k, omega in enumerate(speeds):
         result = newton(fine, problem.resized(fine_basis, u[k])[1], float(omega))
         if not result.converged:
             return math.inf, fine, None
         u_fine[k] = result.u
-    shape = (speeds.size, -1, fine.n_coords)
-    coarse = orbit_measures(problem.system, problem.basis, u.reshape(shape) * clearance)
-    ref = orbit_measures(problem.system, fine_basis, u_fine.reshape(shape) * clearance)
+    coarse, ref = problem.measures(u), fine.measures(u_fine)
     worst = 0.0
     for key, value in ref.items():
         floor = TRUNCATION_FLOOR * (1.0 if key == "eccentricity" else clearance)
@@ -420,20 +459,20 @@ def _doubling_change(
     return worst, fine, u_fine
 
 
-def _truncation_change(problem: HarmonicBalance, sweep: _Sweep) -> float:
-    """:func:`_doubling_change` at the :func:`_check_points` of a branch."""
+def truncation_change(problem: Truncated, sweep: Sweep) -> float:
+    """:func:`doubling_change` at the :func:`_check_points` of a branch."""
     picks = _check_points(problem, sweep)
-    return _doubling_change(problem, sweep.speeds[picks], sweep.u[picks])[0]
+    return doubling_change(problem, sweep.speeds[picks], sweep.u[picks])[0]
 
 
-def _adapted_harmonics(problem: HarmonicBalance, sweep: _Sweep) -> int:
-    """Smallest ``H = H_0 2^j <= MAX_HARMONICS`` whose doubling changes the measures at the
-    check points by less than ``CONVERGENCE_RTOL``; each level starts from the previous one's
+def adapted_harmonics(problem: Truncated, sweep: Sweep, most: int = MAX_HARMONICS) -> int:
+    """Smallest ``H = H_0 2^j <= most`` whose doubling changes the measures at the check
+    points by less than ``CONVERGENCE_RTOL``; each level starts from the previous one's
     orbits at those points, so the branch itself is continued only at the chosen ``H``."""
     picks = _check_points(problem, sweep)
     speeds, u = sweep.speeds[picks], sweep.u[picks]
-    while 2 * problem.basis.harmonics <= MAX_HARMONICS:
-        change, fine, u_fine = _doubling_change(problem, speeds, u)
+    while 2 * problem.basis.harmonics <= most:
+        change, fine, u_fine = doubling_change(problem, speeds, u)
         if change < CONVERGENCE_RTOL or u_fine is None:
             break
         problem, u = fine, u_fine
@@ -448,7 +487,7 @@ def _critical_exponent(
     return complex(exponents[np.argmax(exponents.real)])
 
 
-def _growth_rates(problem: HarmonicBalance, sweep: _Sweep) -> npt.NDArray[np.float64]:
+def _growth_rates(problem: HarmonicBalance, sweep: Sweep) -> npt.NDArray[np.float64]:
     """Largest real part of the Floquet exponents at every point, (n,) [1/s].
 
     Hill's matrix grows as ``H^2`` and its eigenproblem as ``H^3``, so with ``H`` above
@@ -475,7 +514,7 @@ def _growth_rates(problem: HarmonicBalance, sweep: _Sweep) -> npt.NDArray[np.flo
 
 
 def _refine_event(
-    problem: HarmonicBalance, sweep: _Sweep, k: int, real_parts: npt.NDArray[np.float64]
+    problem: HarmonicBalance, sweep: Sweep, k: int, real_parts: npt.NDArray[np.float64]
 ) -> HbmEvent | None:
     """Root of the critical exponent's real part between points ``k`` and ``k + 1`` (Brent);
     orbits in between by Newton from the linear interpolation of the two neighbours."""
@@ -510,7 +549,7 @@ def _refine_event(
     return HbmEvent("neimark_sacker", speed, whirl)
 
 
-def _branch(problem: HarmonicBalance, sweep: _Sweep) -> tuple[HbmBranch, list[HbmEvent]]:
+def _branch(problem: HarmonicBalance, sweep: Sweep) -> tuple[HbmBranch, list[HbmEvent]]:
     """Measures, Hill stability and events of a continued branch: the folds found by the
     continuation, and every other change of stability between neighbouring points refined and
     classified by its critical exponent (:func:`_refine_event`)."""
@@ -553,7 +592,7 @@ def hbm_afc(
     and is continued in speed by pseudo-arclength continuation, through folds
     (:func:`_continue`); a branch ends cleanly, with its reason in ``message``, where the orbit
     reaches ``film.ECCENTRICITY_LIMIT``. ``samples`` defaults to :func:`default_samples`. With
-    ``harmonics=None`` the truncation is chosen adaptively (:func:`_adapted_harmonics`):
+    ``harmonics=None`` the truncation is chosen adaptively (:func:`adapted_harmonics`):
     ``H = 3, 6, 12, 24`` until doubling ``H`` and the samples changes the reported amplitudes by
     less than ``CONVERGENCE_RTOL``; a given ``harmonics`` is used as is. Either way the change
     on the final branch is measured and reported (``truncation_change``).
@@ -577,7 +616,7 @@ def hbm_afc(
     scale = reference_force(system, float(speeds[-1]))
     u_first = q_static / system.bearing.radial_clearance
 
-    def continued(h: int) -> tuple[HarmonicBalance, _Sweep]:
+    def continued(h: int) -> tuple[HarmonicBalance, Sweep]:
         problem = HarmonicBalance(system, FourierBasis(h, samples_for(h)), scale)
         start = np.zeros(problem.size)
         start[: problem.n_coords] = u_first
@@ -585,12 +624,12 @@ def hbm_afc(
 
     problem, sweep = continued(h)
     if sweep.speeds.size and harmonics is None:
-        h = _adapted_harmonics(problem, sweep)
+        h = adapted_harmonics(problem, sweep)
         if h != problem.basis.harmonics:
             problem, sweep = continued(h)
     if sweep.speeds.size == 0:
         return HbmAfc([], [], h, problem.basis.samples, None, sweep.status, sweep.message)
-    change = _truncation_change(problem, sweep)
+    change = truncation_change(problem, sweep)
     branch, events = _branch(problem, sweep)
     message = sweep.message
     if change >= CONVERGENCE_RTOL:
