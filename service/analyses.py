@@ -18,7 +18,7 @@ from pydantic import BaseModel
 from rjcalc import characteristic, oils, presets, transient, validity
 from rjcalc.characteristic.loaded import HYSTERESIS_PROBES
 from rjcalc.linear import equilibrium, stability
-from rjcalc.validity import near_contact_warning, unsettled_warning
+from rjcalc.validity import near_contact_warning, shaft_range_warning, unsettled_warning
 
 from .errors import NotFound
 from .schemas.afc import AfcRequest, AfcResponse
@@ -194,11 +194,15 @@ def run_transient(request: TransientRequest) -> TransientResponse:
             samples_per_revolution=request.samples_per_revolution,
         )
         warnings += near_contact_warning(result.max_eccentricity_ratio) + unsettled_warning(result)
+        warnings += shaft_range_warning(
+            system, [result.rotor_amplitude], [result.journal_amplitude]
+        )
         return TransientResponse.from_run(request, result, warnings)
     sweep = transient.stepped_run(
         system, request.speed.rad_s(), direction=request.direction, **options
     )
     warnings += near_contact_warning(float(np.nanmax(sweep.max_eccentricity_ratio)))
+    warnings += shaft_range_warning(system, sweep.rotor_amplitude, sweep.journal_amplitude)
     return TransientResponse.from_sweep(sweep, warnings)
 
 

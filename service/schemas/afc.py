@@ -12,10 +12,20 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
+from rjcalc.branches import e_folding_time
 from rjcalc.characteristic import AfcResult, AfcSummary, Run, Zone
 from rjcalc.model import rad_s_to_rpm
 
-from .common import Integer, OutModel, Sanitiser, SpeedRange, StrictModel, integral, relation_error
+from .common import (
+    Integer,
+    OutModel,
+    Sanitiser,
+    SpeedRange,
+    StrictModel,
+    integral,
+    optional,
+    relation_error,
+)
 from .system import SystemIn
 
 Method = Literal["auto", "exact", "hbm", "paper", "transient"]
@@ -108,6 +118,16 @@ class BranchOut(OutModel):
     eccentricity_ratio: list[float | None]
     whirl_ratio: list[float | None]
     stable: list[bool]
+    growth_rate_per_s: list[float | None] = Field(
+        description="Largest real part of the orbit's exponents [1/s] (eigenvalues of a circular "
+        "orbit, Floquet exponents of a periodic one; > 0: unstable); null where the method "
+        "computes none (states found by time integration)"
+    )
+    e_folding_time_s: list[float | None] = Field(
+        description="Time in which a small departure from an unstable orbit grows by the factor "
+        "e [s] (1 / growth rate): how fast a whirl develops from it; null where the orbit is "
+        "stable or its growth rate unknown"
+    )
 
     @classmethod
     def from_core(cls, branch: Any, index: int, clean: Sanitiser) -> BranchOut:
@@ -123,6 +143,8 @@ class BranchOut(OutModel):
             eccentricity_ratio=col("eccentricity_ratio", branch.eccentricity_ratio),
             whirl_ratio=col("whirl_ratio", branch.whirl_ratio),
             stable=[bool(s) for s in branch.stable],
+            growth_rate_per_s=optional(branch.growth_rate),
+            e_folding_time_s=optional(e_folding_time(branch.growth_rate)),
         )
 
 
@@ -300,6 +322,7 @@ class AfcResponse(OutModel):
         header = [
             "curve", "index", "kind", "speed_rpm", "rotor_amplitude_m", "journal_amplitude_m",
             "support_amplitude_m", "eccentricity_ratio", "whirl_ratio", "stable", "regime",
+            "growth_rate_per_s",
         ]  # fmt: skip
         rows: list[Sequence[Any]] = []
         for i, b in enumerate(self.branches):
@@ -307,7 +330,7 @@ class AfcResponse(OutModel):
                 rows.append([
                     "branch", i, b.kind, b.speed_rpm[k], b.rotor_amplitude_m[k],
                     b.journal_amplitude_m[k], b.support_amplitude_m[k], b.eccentricity_ratio[k],
-                    b.whirl_ratio[k], b.stable[k], None,
+                    b.whirl_ratio[k], b.stable[k], None, b.growth_rate_per_s[k],
                 ])  # fmt: skip
         for name, run in (("run_up", self.run_up), ("run_down", self.run_down)):
             if run is None:
@@ -315,6 +338,6 @@ class AfcResponse(OutModel):
             for k in range(len(run.speed_rpm)):
                 rows.append([
                     name, 0, None, run.speed_rpm[k], run.rotor_amplitude_m[k], None,
-                    run.support_amplitude_m[k], None, None, None, run.regime[k],
+                    run.support_amplitude_m[k], None, None, None, run.regime[k], None,
                 ])  # fmt: skip
         return header, rows

@@ -107,6 +107,14 @@ class SpeedRange(StrictModel):
         return np.asarray(rpm_to_rad_s(self.rpm()))
 
 
+def optional(values: Iterable[float] | np.ndarray) -> list[float | None]:
+    """A 1-D array as a list with NaN as ``None``: for columns where NaN means "none" by
+    definition (documented on the field), not a numerical failure. Infinities count as none
+    too, so no non-finite number is sent."""
+    arr = np.asarray(values, dtype=float).ravel()
+    return [float(v) if math.isfinite(v) else None for v in arr]
+
+
 class Sanitiser:
     """Converts core numbers to JSON-safe values, recording fields that held non-finite ones."""
 

@@ -8,9 +8,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from pydantic import Field
 
+from rjcalc.branches import e_folding_time
 from rjcalc.model import rad_s_to_rpm
 
-from .common import OutModel, Sanitiser, SpeedRange, StrictModel
+from .common import OutModel, Sanitiser, SpeedRange, StrictModel, optional
 from .system import SystemIn
 
 if TYPE_CHECKING:
@@ -40,6 +41,10 @@ class Campbell(OutModel):
     speed_rpm: list[float]
     stable: list[bool] = Field(description="Whole system stable at each speed")
     growth_rate_per_s: list[float | None] = Field(description="Largest eigenvalue real part [1/s]")
+    e_folding_time_s: list[float | None] = Field(
+        description="Time in which a small departure from the unstable equilibrium grows by the "
+        "factor e [s] (1 / growth rate); null where it is stable"
+    )
     modes: list[ModeTrack]
 
 
@@ -84,6 +89,7 @@ class StabilityResponse(OutModel):
                 speed_rpm=[float(v) for v in np.asarray(rad_s_to_rpm(result.speeds))],
                 stable=[bool(v) for v in result.stable],
                 growth_rate_per_s=clean.array("campbell.growth_rate_per_s", result.growth_rate),
+                e_folding_time_s=optional(e_folding_time(result.growth_rate)),
                 modes=modes,
             ),
             status=result.status,

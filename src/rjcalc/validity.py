@@ -6,9 +6,14 @@
 * Unsettled time integration: a run called synchronous whose steady window still changes.
 * Thin films: at eccentricity ratios of :data:`~rjcalc.film.forces.NEAR_CONTACT_ECCENTRICITY`
   and above the isoviscous rigid-surface film is at its limit.
+* The linear shaft: a flexible shaft is a linear spring (small-deflection beam theory); a whip
+  that bends it by a sizeable fraction of its diameter is outside that model.
 """
 
 from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
 
 from .film.forces import NEAR_CONTACT_ECCENTRICITY
 from .model import System
@@ -76,3 +81,39 @@ def unsettled_warning(result: TransientResult) -> list[str]:
             "amplitudes are not steady yet: simulate more revolutions"
         ]
     return []
+
+
+#: A shaft bent by more than this fraction of its diameter leaves the linear-shaft model.
+SHAFT_DEFLECTION_LIMIT = 0.1
+
+
+def shaft_range_warning(
+    system: System, rotor_amplitude: npt.ArrayLike, journal_amplitude: npt.ArrayLike
+) -> list[str]:
+    """A warning when the shaft's deflection leaves the linear-shaft model.
+
+    The shaft is a linear spring ``ks`` (Euler-Bernoulli beam, small deflection). With ends that
+    cannot move apart, bending by ``delta`` also stretches it; the membrane stiffness this adds
+    grows as ``(delta / r_g)^2``, ``r_g = d / 4`` the radius of gyration of a round shaft
+    (Timoshenko, Young & Weaver, *Vibration Problems in Engineering*, 1974, §5.16). It is some
+    per cent of ``ks`` at ``delta = SHAFT_DEFLECTION_LIMIT * d``, and bending stress and contact
+    with seals or the casing matter long before that. The deflection is bounded below by the
+    disk's orbit radius less the journal's, ``max(rotor - journal)`` [m] over the points given
+    (arrays, NaN ignored); the shaft diameter is taken as the journal diameter ``d``. Rigid
+    shafts are not checked.
+    """
+    if system.rotor.rigid_shaft:
+        return []
+    gap = np.asarray(rotor_amplitude, dtype=float) - np.asarray(journal_amplitude, dtype=float)
+    gap = gap[np.isfinite(gap)]
+    if gap.size == 0:
+        return []
+    deflection, diameter = float(np.max(gap)), system.bearing.diameter
+    if deflection <= SHAFT_DEFLECTION_LIMIT * diameter:
+        return []
+    return [
+        f"shaft_range: the shaft bends by at least {1e3 * deflection:.3g} mm, "
+        f"{deflection / diameter:.2g} of its diameter ({1e3 * diameter:.3g} mm, the journal's; "
+        f"limit {SHAFT_DEFLECTION_LIMIT}): beyond the linear-shaft model (its stretching "
+        "stiffens it, and the bending stress is high); such amplitudes are indicative only"
+    ]

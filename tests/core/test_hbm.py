@@ -415,7 +415,7 @@ def test_screened_stability_agrees_with_full_hill(loaded_afc):
         omega = float(branch.speeds[k])
         prob = HarmonicBalance(system, basis, reference_force(system, omega))
         full = prob.floquet_exponents(branch.coefficients[k].ravel() / C, omega).real.max()
-        assert abs(branch.max_floquet_real[k] - full) < 0.1 * HILL_MARGIN * omega
+        assert abs(branch.growth_rate[k] - full) < 0.1 * HILL_MARGIN * omega
 
 
 @pytest.mark.slow

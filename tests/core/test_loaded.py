@@ -84,8 +84,9 @@ def test_branch_ends_cover_the_grid_ends_up_to_rounding():
         np.zeros(3),
         np.ones(3),
         np.ones(3, bool),
+        -np.ones(3),
     )
-    branch = HbmBranch(**branch.__dict__, max_floquet_real=-np.ones(3), coefficients=np.zeros(3))
+    branch = HbmBranch(**branch.__dict__, coefficients=np.zeros(3))
     values = _on_branch(branch, speeds, last=False)
     assert np.all(values["stable"])
     np.testing.assert_allclose(values["rotor_amplitude"], [1.0, 2.0, 3.0], rtol=1e-12)

@@ -19,7 +19,7 @@ def _branch(kind: str, eps: list[float], stable: list[bool]) -> AfcBranch:
     amplitude = np.linspace(1e-6, 2e-6, n)
     return AfcBranch(
         kind, np.linspace(100.0, 200.0, n), amplitude, amplitude, amplitude / 2,
-        np.array(eps), np.ones(n), np.array(stable),
+        np.array(eps), np.ones(n), np.array(stable), np.where(stable, -1.0, 1.0),
     )  # fmt: skip
 
 

@@ -22,15 +22,17 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from rjcalc import afc
+from rjcalc.branches import e_folding_time
+from rjcalc.characteristic import whirl_orbits
 from rjcalc.characteristic.circular import vertical_afc
 from rjcalc.characteristic.circular_orbits import CONTINUATION, Scaled, traced_curve
 from rjcalc.characteristic.whirl import whirl_curves
-from rjcalc.characteristic import whirl_orbits
 from rjcalc.characteristic.whirl_orbits import free_whirl_start
 from rjcalc.hbm.aft import FourierBasis, default_samples
 from rjcalc.hbm.balance import newton, reference_force
 from rjcalc.hbm.rotating import RotatingBalance
-from rjcalc.linear.rotating import eigenvalues
+from rjcalc.linear.rotating import eigenvalues, rotating_state_matrix
 from rjcalc.model import Support
 from rjcalc.presets import get_preset
 from rjcalc.transient import simulate
@@ -199,3 +201,32 @@ def test_grid_values_converge_with_the_continuation_step(preset, monkeypatch):
         worst = np.max(np.abs(a.rotor_amplitude[excited] / b.rotor_amplitude[excited] - 1.0))
         print(name, worst)
         assert worst < 1e-3
+
+
+def test_growth_rates_say_how_fast_the_whirl_develops():
+    # the unstable synchronous orbit of the rigidly mounted rotor beyond its Hopf point: its
+    # growth rate is the largest real part of its rotating-frame eigenvalues, computed here
+    # independently from the rotating-frame matrix at the branch's own orbits
+    speeds = RIGID.speed.speeds()
+    afc = vertical_afc(RIGID.system, speeds)
+    sync = next(b for b in afc.branches if b.kind == "synchronous")
+    lam = np.linalg.eigvals(
+        rotating_state_matrix(RIGID.system, sync.eccentricity_ratio, sync.speeds, sync.speeds)
+    )
+    assert_allclose(sync.growth_rate, lam.real.max(axis=1), rtol=1e-12, atol=1e-9)
+    assert np.all((sync.growth_rate > 0) == ~sync.stable)
+    unstable = np.flatnonzero(~sync.stable)
+    assert unstable.size and np.all(e_folding_time(sync.growth_rate)[unstable] > 0)
+    assert np.all(np.isnan(e_folding_time(sync.growth_rate)[sync.stable]))
+
+
+def test_a_whip_of_millimetres_is_flagged_outside_the_linear_shaft():
+    # 4.8 mm whip orbit on a 20 mm shaft: beyond 0.1 d of deflection; the elastic twin's
+    # largest orbit (0.28 mm) is not
+    warned = vertical_afc_with_warnings(RIGID)
+    assert any(w.startswith("shaft_range:") for w in warned)
+    assert not any(w.startswith("shaft_range:") for w in vertical_afc_with_warnings(ELASTIC))
+
+
+def vertical_afc_with_warnings(preset):
+    return afc(preset.system, preset.speed.speeds()).warnings

@@ -25,6 +25,8 @@ BRANCH_FIELDS = {
     "eccentricity_ratio",
     "whirl_ratio",
     "stable",
+    "growth_rate_per_s",
+    "e_folding_time_s",
 }
 RUN_FIELDS = {"speed_rpm", "rotor_amplitude_m", "support_amplitude_m", "whirl_ratio", "regime"}
 ZONE_FIELDS = {
@@ -66,6 +68,17 @@ def _assert_branch_equal(got: dict, want: object) -> None:
         assert got[f"{name}_m"] == list(np.asarray(getattr(want, name), float))
     assert got["eccentricity_ratio"] == list(np.asarray(want.eccentricity_ratio, float))
     assert got["stable"] == [bool(s) for s in want.stable]
+    # growth rates: the core's, null where it has none; the e-folding time is their inverse
+    # where positive, null elsewhere (and an unstable point is one with a positive rate)
+    rates = np.asarray(want.growth_rate, float)
+    assert got["growth_rate_per_s"] == [float(r) if np.isfinite(r) else None for r in rates]
+    for rate, time, stable in zip(rates, got["e_folding_time_s"], want.stable, strict=True):
+        if np.isfinite(rate) and rate > 0.0:
+            assert time == pytest.approx(1.0 / rate, rel=1e-15)
+        else:
+            assert time is None
+        if np.isfinite(rate) and not stable:
+            assert rate > 0.0
 
 
 def test_paper_method_matches_core(client: TestClient) -> None:

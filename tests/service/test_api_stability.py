@@ -41,6 +41,15 @@ def test_matches_core_and_contract(client: TestClient) -> None:
             assert (got is None) == (not math.isfinite(want))
             if got is not None:
                 assert got == pytest.approx(want / (2 * math.pi), rel=1e-14)
+    # e-folding time of the unstable equilibrium: 1 / growth rate beyond the threshold, null
+    # where it is stable
+    campbell = body["campbell"]
+    for rate, time, stable in zip(
+        campbell["growth_rate_per_s"], campbell["e_folding_time_s"], campbell["stable"], strict=True
+    ):
+        assert (time is None) == stable
+        if time is not None:
+            assert time == pytest.approx(1.0 / rate, rel=1e-15)
 
 
 def test_light_load_whirl_ratio_is_one_half(client: TestClient) -> None:

@@ -72,10 +72,9 @@ class OrbitBranch(AfcBranch):
     ``|z_j - z_s|/C``; whirl_ratio: whirl frequency / spin speed (1 for synchronous); stable:
     no rotating-frame eigenvalue with positive real part; fold: refined fold points; grid:
     index of the requested speed (-1 for a fold or an end point off the grid); segment: the
-    piece between folds; growth_rate [1/s]: the largest real part of the orbit's exponents
-    (rotating-frame eigenvalues of a circular orbit, Floquet exponents of a whirl with
-    unbalance; the neutral phase mode dropped): ``1/growth_rate`` is the e-folding time of a
-    departure from an unstable orbit. All (P,). status/message: how the continuation ended
+    piece between folds; growth_rate (of :class:`.result.AfcBranch`): rotating-frame eigenvalues
+    of a circular orbit, Floquet exponents of a whirl with unbalance, the neutral phase mode
+    dropped. All (P,). status/message: how the continuation ended
     (0 end of the range, 2 stopped by the near-contact/centre guard, -1 failed); wall_ends:
     the points where the branch stopped at the eccentricity limit.
 
@@ -86,7 +85,6 @@ class OrbitBranch(AfcBranch):
     fold: np.ndarray
     grid: np.ndarray
     segment: np.ndarray
-    growth_rate: np.ndarray
     status: int
     message: str
     wall_ends: tuple[int, ...] = ()

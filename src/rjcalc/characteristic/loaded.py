@@ -98,7 +98,7 @@ def _on_branch(
             continue
         for k in names:
             out[k][take] = np.interp(speeds[take], w, getattr(branch, k)[seg][order])
-        growth = np.interp(speeds[take], w, branch.max_floquet_real[seg][order])
+        growth = np.interp(speeds[take], w, branch.growth_rate[seg][order])
         out["stable"][take] = growth < 0.0
         if problem is not None:
             coeffs = branch.coefficients[seg][order]
@@ -222,6 +222,7 @@ def _whirl_branch(run: SteppedRun | None) -> AfcBranch | None:
         eccentricity_ratio=run.max_eccentricity_ratio[hit][order],
         whirl_ratio=run.whirl_frequency_ratio[hit][order],
         stable=np.ones(int(hit.sum()), bool),
+        growth_rate=np.full(int(hit.sum()), np.nan),  # settled states: no exponents computed
     )
 
 

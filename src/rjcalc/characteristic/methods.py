@@ -26,7 +26,7 @@ import numpy.typing as npt
 
 from ..errors import InputError
 from ..model import System
-from ..validity import film_model_warnings, near_contact_warning
+from ..validity import film_model_warnings, near_contact_warning, shaft_range_warning
 from .circular import vertical_afc
 from .loaded import REVOLUTIONS, WHIRL_SAMPLES, loaded_afc
 from .paper import paper_method
@@ -110,8 +110,8 @@ def afc(
 ) -> AfcResult:
     """The amplitude–frequency characteristic of ``system`` at ``speeds`` [rad/s] (S,), by
     ``method`` (module docstring), with the validity warnings of :mod:`rjcalc.validity` (the
-    film model's geometry, and near contact at the largest eccentricity of any branch or run
-    point) and the
+    film model's geometry, near contact at the largest eccentricity of any branch or run point,
+    and a shaft bent beyond the linear-shaft model on run-up or run-down) and the
     study numbers (:func:`.summary.summarise`).
 
     Raises :class:`~rjcalc.errors.InputError` for an unknown method, a method that cannot
@@ -121,6 +121,11 @@ def afc(
     name = resolve_method(system, method)
     result = METHODS[name](system, np.asarray(speeds, dtype=float), options or AfcOptions())
     warnings = film_model_warnings(system) + near_contact_warning(_largest_eccentricity(result))
+    runs = [r for r in (result.run_up, result.run_down) if r is not None]
+    if runs:
+        rotor = np.concatenate([r.rotor_amplitude for r in runs])
+        journal = np.concatenate([r.journal_amplitude for r in runs])
+        warnings += shaft_range_warning(system, rotor, journal)
     return replace(
         result,
         warnings=(*result.warnings, *warnings),

@@ -29,6 +29,7 @@ from .paper_model import (
     monotone_pieces,
     solve_chi,
     synchronous_response,
+    whirl_growth_rate,
     whirl_onset,
     whirl_orbits,
     whirl_stable,
@@ -166,7 +167,7 @@ _ASSUMPTIONS = (
 
 def _synchronous_branch(model: EquivalentModel, speeds: np.ndarray) -> AfcBranch:
     rotor, relative, support = synchronous_response(model, speeds)
-    stable = np.max(centred_eigenvalues(model, speeds).real, axis=1) < 0.0
+    growth = np.max(centred_eigenvalues(model, speeds).real, axis=1)
     return AfcBranch(
         kind="synchronous",
         speeds=speeds,
@@ -175,7 +176,8 @@ def _synchronous_branch(model: EquivalentModel, speeds: np.ndarray) -> AfcBranch
         support_amplitude=np.abs(support),
         eccentricity_ratio=np.abs(relative) / model.bearing.radial_clearance,
         whirl_ratio=np.ones_like(speeds),
-        stable=stable,
+        stable=growth < 0.0,
+        growth_rate=growth,
     )
 
 
@@ -189,6 +191,7 @@ def _whirl_branch(model: EquivalentModel, orbits: WhirlOrbits) -> AfcBranch:
         eccentricity_ratio=orbits.chi,
         whirl_ratio=orbits.whirl / orbits.speed,
         stable=whirl_stable(model, orbits),
+        growth_rate=whirl_growth_rate(model, orbits),
     )
 
 

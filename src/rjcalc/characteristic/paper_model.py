@@ -503,6 +503,13 @@ def whirl_stable(model: EquivalentModel, orbits: WhirlOrbits) -> np.ndarray:
     return stable
 
 
+def whirl_growth_rate(model: EquivalentModel, orbits: WhirlOrbits) -> np.ndarray:
+    """Largest real part [1/s] (k,) of each whirl orbit's rotating-frame eigenvalues, the
+    neutral phase mode dropped (:func:`rotating_eigenvalues`)."""
+    rate: np.ndarray = np.max(rotating_eigenvalues(model, orbits)[:, 1:].real, axis=1)
+    return rate
+
+
 def rotating_eigenvalues(model: EquivalentModel, orbits: WhirlOrbits) -> np.ndarray:
     """All eigenvalues [1/s] (k, 6) of each whirl orbit in the frame turning at ``Omega``,
     the (numerically) neutral phase mode first, then by increasing modulus.

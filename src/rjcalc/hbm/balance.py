@@ -287,12 +287,11 @@ class HbmBranch(AfcBranch):
     kind: ``"synchronous"``; speeds [rad/s]; rotor/journal/support_amplitude [m]: zero-to-peak
     ``max |z - mean z|`` over the orbit (docs/conventions.md; support 0 for rigid supports);
     eccentricity_ratio: ``max |z_j - z_s| / C`` over the orbit; whirl_ratio: 1.0 (synchronous);
-    stable: Hill's method; max_floquet_real [1/s]: largest real part of the Floquet exponents
+    stable: Hill's method; growth_rate [1/s]: largest real part of the Floquet exponents
     (screened on ``HILL_HARMONICS`` harmonics where far from zero, see :func:`_growth_rates`);
     coefficients (n, 2H+1, 2N) [m]: Fourier coefficients ``[c_0, a_1, b_1, ...]`` of ``q``.
     """
 
-    max_floquet_real: npt.NDArray[np.float64]
     coefficients: npt.NDArray[np.float64]
 
 
@@ -573,7 +572,7 @@ def _branch(problem: HarmonicBalance, sweep: Sweep) -> tuple[HbmBranch, list[Hbm
         eccentricity_ratio=m["eccentricity"],
         whirl_ratio=np.ones(n),
         stable=stable,
-        max_floquet_real=real_parts,
+        growth_rate=real_parts,
         coefficients=coeffs,
     )
     return branch, events
