@@ -152,7 +152,8 @@ class RotatingBalance:
     ) -> tuple[_Float, _Float, _Float, _Float]:
         """Film term by AFT in the turning frame: ``T_g F_hat`` (P 2N,) [N], its Jacobian
         (P 2N, P 2N) [N/m] with respect to ``X``, the projected velocity Jacobian [N s/m]
-        (Hill's ``J1``) and ``T_g dF_hat/dOmega`` (P 2N,) [N s]."""
+        (Hill's ``J1``) in relative coordinates (q, i, j, p) (lifted by :meth:`_lift` where
+        Hill's method needs it) and ``T_g dF_hat/dOmega`` (P 2N,) [N s]."""
         bearing, viscosity = self.system.bearing, self.system.viscosity
         zh = self.relative_coefficients(x)
         f_hat, j_disp, j_v = film_harmonics(
@@ -164,7 +165,7 @@ class RotatingBalance:
         return (
             (f_hat @ gen.T).ravel(),
             self._lift(j_disp),
-            self._lift(j_v),
+            j_v,
             (df_dfreq @ gen.T).ravel(),
         )
 
@@ -208,7 +209,7 @@ class RotatingBalance:
         _, j_film, j_vel, _ = self._film(x, frequency, omega)
         j0 = self.structure(frequency, omega) - j_film
         c_r = ops["damping"] + 2.0 * omega * ops["m_turn"]
-        j1 = 2.0 * frequency * ops["d_m"] + c_r - j_vel
+        j1 = 2.0 * frequency * ops["d_m"] + c_r - self._lift(j_vel)
         exponents = np.asarray(
             floquet_exponents(j0, j1, ops["m"], self.basis, self.n_coords), complex
         )
