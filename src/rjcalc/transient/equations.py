@@ -23,6 +23,9 @@ METHODS = {
     "DOP853": integrate.DOP853,
 }
 STIFF_METHODS = ("LSODA", "Radau", "BDF")  # solvers that use a Jacobian
+#: Every ``method`` of :func:`simulate`: ``"auto"`` (the compiled Radau IIA stepper of
+#: :mod:`rjcalc.transient.compiled`) and the SciPy solvers by name.
+TRANSIENT_METHODS = ("auto", *METHODS)
 REGIMES = ("synchronous", "self_excited", "near_contact")
 #: Whirl below this fraction of spin counts as sub-synchronous.
 SUBSYNCHRONOUS_RATIO = 0.9

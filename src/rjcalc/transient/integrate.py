@@ -19,13 +19,17 @@ exact); the half-film forces are continuously differentiable in ``u`` (the press
 the moving film boundary, so the boundary terms of the derivative drop out) and positively
 homogeneous of degree 1 in ``(u, eps omega)``: Newton converges in a few steps.
 
-Integration uses the SciPy ODE solver classes (``LSODA``, ``Radau``, ``BDF``, ``DOP853``) stepped
-one step at a time, so a run that approaches the bearing wall keeps what it computed: each step's
-end is checked against ``film.ECCENTRICITY_LIMIT`` (the crossing located on the dense output, as
-a terminal event). A trial stage that reaches the wall (the film raises
-:class:`~rjcalc.errors.ContactError`) is an over-long step, not yet a contact: the solver restarts
-from the last accepted state with a smaller step, and only when that step has shrunk to nothing
-does the run stop. Both stops give ``regime = "near_contact"``.
+Integration is compiled by default (``method="auto"``): the film forces, the equations, their
+Jacobian, the massless-journal solve and a Radau IIA (order 5) stepper with error control and
+dense output all run in numba (:mod:`rjcalc.transient.compiled`; Hairer & Wanner 1996, §IV.8),
+about a hundred times faster a revolution than stepping SciPy from Python. The SciPy ODE solver
+classes (``LSODA``, ``Radau``, ``BDF``, ``DOP853``) remain selectable by name as the independent
+reference, stepped one step at a time. Either way a run that approaches the bearing wall keeps
+what it computed: each step's end is checked against ``film.ECCENTRICITY_LIMIT`` (the crossing
+located on the dense output, as a terminal event). A trial stage that reaches the wall (the film
+raises :class:`~rjcalc.errors.ContactError`) is an over-long step, not yet a contact: the solver
+restarts from the last accepted state with a smaller step, and only when that step has shrunk to
+nothing does the run stop. Both stops give ``regime = "near_contact"``.
 
 Public entry points: :func:`simulate` (one speed: series, steady amplitudes, spectrum, regime),
 :func:`~rjcalc.transient.runs.stepped_run` (quasi-static run-up/run-down, each speed from the
@@ -60,6 +64,7 @@ from .equations import (
     STIFF_METHODS,
     SUBSYNCHRONOUS_RATIO,
     SUSTAINED_RATIO,
+    TRANSIENT_METHODS,
     Equations,
     default_initial_state,
 )
@@ -168,8 +173,8 @@ def check_options(
     atol: float,
     max_step: float | None,
 ) -> None:
-    if method not in METHODS:
-        raise InputError("method", f"must be one of {tuple(METHODS)}, got {method!r}")
+    if method not in TRANSIENT_METHODS:
+        raise InputError("method", f"must be one of {TRANSIENT_METHODS}, got {method!r}")
     if not (isinstance(revolutions, int) and revolutions >= 1):
         raise InputError("revolutions", f"must be an integer >= 1, got {revolutions!r}")
     if not (isinstance(steady_revolutions, int) and 1 <= steady_revolutions <= revolutions):
@@ -198,7 +203,12 @@ def integrate_steps(
     (:class:`ContactError`) restarts the solver from the last accepted state with a first step
     ``CONTACT_RETRY_FACTOR`` times the last one; once that step falls below
     ``CONTACT_MIN_STEP`` revolutions the run stops near contact.
+
+    ``method="auto"``: the compiled Radau IIA stepper (:func:`integrate_compiled`), with the
+    same guarantees.
     """
+    if method == "auto":
+        return integrate_compiled(eq, y0, grid, period, solver_options)
     solver = METHODS[method](eq.rhs, grid[0], y0, grid[-1], **solver_options)
     samples = np.empty((y0.size, grid.size))
     samples[:, 0] = y0
@@ -242,6 +252,67 @@ def integrate_steps(
             )
             return Record(t, y, filled, 1, message, nsteps)
     return Record(grid[:filled], samples[:, :filled], filled, 0, "end of the run reached", nsteps)
+
+
+def integrate_compiled(
+    eq: Equations,
+    y0: npt.NDArray[np.float64],
+    grid: npt.NDArray[np.float64],
+    period: float,
+    solver_options: dict[str, Any],
+) -> Record:
+    """:func:`integrate_steps` by the compiled Radau IIA stepper
+    (:func:`rjcalc.transient.compiled.radau_integrate`; numba is imported, and the kernels
+    compiled or loaded from their cache, on the first call). ``solver_options`` as
+    :func:`solver_options` makes them (``rtol``, the scaled ``atol`` vector, ``max_step``).
+    Adds its evaluation counts to ``eq.nfev`` and ``eq.njev``."""
+    from . import compiled
+
+    sysd = compiled.system_data(eq)
+    samples = np.empty((y0.size, grid.size))
+    event = np.empty(y0.size)
+    atol = np.broadcast_to(np.asarray(solver_options["atol"], dtype=float), y0.shape).copy()
+    outcome, filled, t_end = compiled.radau_integrate(
+        np.ascontiguousarray(y0, dtype=float),
+        np.ascontiguousarray(grid, dtype=float),
+        float(period),
+        float(solver_options["rtol"]),
+        atol,
+        float(solver_options["max_step"]),
+        ECCENTRICITY_LIMIT,
+        CONTACT_RETRY_FACTOR,
+        CONTACT_MIN_STEP * period,
+        samples,
+        event,
+        sysd,
+    )
+    counts, info = sysd[10], sysd[11]
+    eq.nfev += int(counts[0])
+    eq.njev += int(counts[1])
+    nsteps = int(counts[3])
+    t, y = grid[:filled], samples[:, :filled]
+    if outcome == compiled.END:
+        return Record(t, y, filled, 0, "end of the run reached", nsteps)
+    if outcome == compiled.LIMIT_REACHED:
+        message = (
+            f"eccentricity ratio reached {ECCENTRICITY_LIMIT} at t = {t_end:.6g} s: "
+            "stopped near contact"
+        )
+        return Record(np.append(t, t_end), np.column_stack([y, event]), filled, 1, message, nsteps)
+    if outcome == compiled.CONTACT_STOP:
+        message = (
+            f"eccentricity ratio {float(info[0]):.4g} >= 1: the journal is at the bearing wall"
+        )
+        return Record(t, y, filled, 1, message, nsteps)
+    if outcome == compiled.VELOCITY_FAILED:
+        what = (
+            "singular film velocity Jacobian"
+            if int(info[1]) == compiled.SINGULAR
+            else "film velocity Newton iteration did not converge"
+        )
+        return Record(t, y, filled, -1, f"massless journal: {what}", nsteps)
+    message = "Required step size is less than spacing between numbers."
+    return Record(t, y, filled, -1, message, nsteps)
 
 
 def starting_state(eq: Equations, initial_state: npt.ArrayLike | None) -> npt.NDArray[np.float64]:
@@ -293,7 +364,7 @@ def simulate(
     start_time: float = 0.0,
     rtol: float = 1e-6,
     atol: float = 1e-8,
-    method: str = "BDF",
+    method: str = "auto",
     samples_per_revolution: int = 64,
     max_step: float | None = None,
 ) -> TransientResult:
@@ -309,11 +380,13 @@ def simulate(
     start_time : initial time [s] (sets the unbalance phase ``omega t``; chains runs).
     rtol, atol : solver tolerances; ``atol`` is relative to the clearance ``C`` for positions and
         to ``C * speed`` for velocities.
-    method : one of :data:`METHODS`. Default BDF: the film damping makes the equations
-        moderately stiff, and BDF was the steadiest in cost over the cases measured (LSODA can
-        stay in its non-stiff mode at stability-limited steps). The stiff ones get the
-        semi-analytic Jacobian (:meth:`Equations.jacobian`) unless a journal is massless (then
-        the solver's own differences).
+    method : ``"auto"`` (default) or one of :data:`METHODS`. ``auto`` is the compiled Radau
+        IIA stepper (:mod:`rjcalc.transient.compiled`: order 5, L-stable; the film damping
+        makes the equations stiff), with the analytic Jacobian, massless journals included.
+        The SciPy solvers are the independent reference: of them BDF was the steadiest in cost
+        (LSODA can stay in its non-stiff mode at stability-limited steps); the stiff ones get
+        the semi-analytic Jacobian (:meth:`Equations.jacobian`) unless a journal is massless
+        (then the solver's own differences).
     samples_per_revolution : output (and spectrum) sampling of the uniform grid.
     max_step : largest solver step [s]; default an eighth of a revolution.
 

@@ -158,7 +158,7 @@ def ramp(
     initial_state: npt.ArrayLike | None = None,
     rtol: float = 1e-6,
     atol: float = 1e-8,
-    method: str = "BDF",
+    method: str = "auto",
     samples_per_revolution: int = 64,
     max_step: float | None = None,
 ) -> RampResult:
