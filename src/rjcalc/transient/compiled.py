@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -63,7 +64,10 @@ def _cache_fallback() -> None:
         if _writable(folder):
             return
     uid = os.getuid() if hasattr(os, "getuid") else 0
-    os.environ["NUMBA_CACHE_DIR"] = str(Path(tempfile.gettempdir()) / f"rjcalc-numba-{uid}")
+    fallback = str(Path(tempfile.gettempdir()) / f"rjcalc-numba-{uid}")
+    os.environ["NUMBA_CACHE_DIR"] = fallback
+    if "numba" in sys.modules:  # numba read its configuration at import: tell it directly
+        sys.modules["numba"].config.CACHE_DIR = fallback
 
 
 def _writable(folder: Path) -> bool:
@@ -86,7 +90,7 @@ _F = TypeVar("_F", bound=Callable[..., Any])
 def _jit(fn: _F) -> _F:
     """``numba.njit(cache=True, nogil=True)``, typed as the function it compiles (mypy then
     checks the kernels and their callers by their own annotations)."""
-    return cast(_F, numba.njit(cache=True, nogil=True)(fn))
+    return cast(_F, numba.njit(cache=True, nogil=True, error_model="numpy")(fn))
 
 
 # --- film models (rjcalc.film.forces), scalar --------------------------------------------------
@@ -529,7 +533,8 @@ def _turned(
 #   inv_mass (n_m,), massive (n_m,) int (real coordinates that carry mass), damping and
 #   stiffness (n_real, n_real), gravity (n_real,), bvec (N,) (journal +1, sleeve -1), shaft
 #   (2, n_real) = K_j / n (massless journals), vstate (8,) the velocity solve's warm start
-#   [u (2), dF/du (4), has_jacobian, rate], counts int64 [nfev, njev, nlu, nsteps, nreject],
+#   [u (2), dF/du (4), has_jacobian, rate], counts int64 [nfev, njev, nlu, nsteps, nreject,
+#   ncontact (trial stages at the wall)],
 #   info float64 [eps of the last contact, ...].
 
 _VELOCITY_MAX_ITER = 30  # as equations._NEWTON_MAX_ITER
@@ -802,6 +807,7 @@ MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 _EPS = np.finfo(float).eps
 
+_CROSSING_TOL = 1e-13  # eccentricity ratio at the located eps-limit crossing, above the limit
 #: Outcomes of :func:`radau_integrate` (with the state where it ended).
 END, LIMIT_REACHED, CONTACT_STOP, VELOCITY_FAILED, STEP_TOO_SMALL = 0, 1, 2, 3, 4
 
@@ -944,6 +950,7 @@ def radau_integrate(
     rtol: float,
     atol: _Arr,
     max_step: float,
+    first_step: float,
     eps_limit: float,
     retry_factor: float,
     min_contact_step: float,
@@ -969,6 +976,7 @@ def radau_integrate(
     regula falsi to ``1e-12 period``); a film evaluation at ``eps >= 1`` inside a step (a trial
     stage at the wall) rejects the step and restarts from the last accepted state with a first
     step ``retry_factor`` times the last one, until that step falls below ``min_contact_step``.
+    ``first_step`` [s] (<= 0: chosen by :func:`_initial_step`) starts the run.
 
     Returns ``(outcome, filled, t_end)``: outcome ``END``, ``LIMIT_REACHED`` (``event_y`` the
     state at ``t_end``), ``CONTACT_STOP``, ``VELOCITY_FAILED`` or ``STEP_TOO_SMALL``;
@@ -1012,7 +1020,6 @@ def radau_integrate(
     rhs_complex = np.empty(n, dtype=np.complex128)
     dense_y = np.empty(n)
     last_step = period / 8.0
-    first_step = -1.0
     restart = True
     h_abs, h_abs_old, error_old = 0.0, -1.0, -1.0
     t_old, h_dense = t, 1.0
@@ -1146,7 +1153,7 @@ def radau_integrate(
                 return VELOCITY_FAILED, filled, t
         if contact:
             # a trial stage reached the wall: an over-long step, retried from the last state
-            counts[4] += 1
+            counts[5] += 1
             last_step *= retry_factor
             if last_step < min_contact_step:
                 return CONTACT_STOP, filled, t
@@ -1293,8 +1300,9 @@ def _crossing(
     period: float,
 ) -> float:
     """Time in ``(t0, t1]`` where ``eps`` of the dense output reaches ``limit``: Illinois
-    regula falsi (Dowell & Jarratt 1971) on ``eps(t) - limit``, bracket kept, to
-    ``1e-12 period``."""
+    regula falsi (Dowell & Jarratt 1971) on ``eps(t) - limit``, the bracket kept; returns its
+    end at or past the limit, once ``eps`` there is within ``_CROSSING_TOL`` of it (or the
+    bracket is ``1e-15`` revolutions wide)."""
     h = t1 - t0
     a, b = t0, t1
     _dense(a, t0, h, y_old, q, work)
@@ -1305,7 +1313,7 @@ def _crossing(
         return t0
     side = 0
     for _ in range(200):
-        if b - a < 1e-12 * period:
+        if b - a < 1e-15 * period or fb <= _CROSSING_TOL:
             break
         c = (a * fb - b * fa) / (fb - fa)
         if not (a < c < b):
@@ -1383,7 +1391,7 @@ def system_data(eq: Any) -> tuple[Any, ...]:
         np.ascontiguousarray(lay.bearing_vector, dtype=float),
         np.ascontiguousarray(shaft, dtype=float),
         vstate,
-        np.zeros(5, dtype=np.int64),
+        np.zeros(6, dtype=np.int64),
         np.zeros(2),
     )
 
@@ -1406,7 +1414,7 @@ def warm_up() -> float:
         grid = np.linspace(0.0, 2e-3, 3)
         samples = np.empty((eq.n_state, grid.size))
         radau_integrate(
-            y0, grid, 0.02, 1e-6, np.full(eq.n_state, 1e-12), 1e-3, 0.98, 0.1, 1e-9,
+            y0, grid, 0.02, 1e-6, np.full(eq.n_state, 1e-12), 1e-3, -1.0, 0.98, 0.1, 1e-9,
             samples, np.empty(eq.n_state), system_data(eq),
         )  # fmt: skip
     return time.perf_counter() - t0

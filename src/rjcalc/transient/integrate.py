@@ -264,8 +264,9 @@ def integrate_compiled(
     """:func:`integrate_steps` by the compiled Radau IIA stepper
     (:func:`rjcalc.transient.compiled.radau_integrate`; numba is imported, and the kernels
     compiled or loaded from their cache, on the first call). ``solver_options`` as
-    :func:`solver_options` makes them (``rtol``, the scaled ``atol`` vector, ``max_step``).
-    Adds its evaluation counts to ``eq.nfev`` and ``eq.njev``."""
+    :func:`solver_options` makes them (``rtol``, the scaled ``atol`` vector, ``max_step``;
+    optionally ``first_step`` [s]). Adds its evaluation counts to ``eq.nfev`` and
+    ``eq.njev``."""
     from . import compiled
 
     sysd = compiled.system_data(eq)
@@ -279,6 +280,7 @@ def integrate_compiled(
         float(solver_options["rtol"]),
         atol,
         float(solver_options["max_step"]),
+        float(solver_options.get("first_step") or -1.0),
         ECCENTRICITY_LIMIT,
         CONTACT_RETRY_FACTOR,
         CONTACT_MIN_STEP * period,
