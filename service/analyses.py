@@ -202,6 +202,14 @@ def run_transient(request: TransientRequest) -> TransientResponse:
     return TransientResponse.from_sweep(sweep, warnings)
 
 
+def warm_transient() -> float:
+    """Load the compiled transient's kernels in this worker process (numba's on-disk cache), or
+    compile them if the cache is empty (:func:`rjcalc.transient.compiled.warm_up`); seconds."""
+    from rjcalc.transient import compiled
+
+    return compiled.warm_up()
+
+
 # --- catalogues -----------------------------------------------------------------------------------
 
 

@@ -8,6 +8,12 @@ serves requests meanwhile, which would otherwise queue behind long preset AFCs),
 in ``engine.warm_failures``; so is a warm-up still running after ``settings.warm_timeout_s``:
 readiness then stops waiting for it (the jobs go on in the background), so one slow preset
 cannot keep the service unready forever.
+
+After readiness, one worker loads the compiled transient's kernels
+(:func:`rjcalc_service.analyses.warm_transient`): from numba's on-disk cache in about a second,
+or, on a machine whose cache is empty (a new container), by compiling them (15-30 s), which
+writes the cache that every other worker then loads from. It does not hold readiness back: until
+it is done, the first transient request of a worker pays that load itself.
 """
 
 from __future__ import annotations
@@ -20,6 +26,9 @@ from . import analyses
 from .engine import Engine
 
 logger = logging.getLogger("service.warmup")
+#: Time limit of the transient warm-up [s]: a compile with an empty cache takes 15-30 s on the
+#: shared 2-core machine (measured); loading from the cache about 1 s.
+TRANSIENT_WARM_TIMEOUT_S = 120.0
 
 
 class Warmup:
@@ -46,6 +55,23 @@ class Warmup:
         self.timer.cancel()
         logger.info("presets warm (%d jobs, %d failed)", len(jobs), len(self.engine.warm_failures))
         self.engine.ready.set()
+        if self.engine.settings.warm_presets and not self._stopping.is_set():
+            self._warm_transient()
+
+    def _warm_transient(self) -> None:
+        """Load (or compile) the compiled transient's kernels in one worker process."""
+        self.current = "transient kernels"
+        try:
+            seconds = self.engine.workers.run(
+                analyses.warm_transient, TRANSIENT_WARM_TIMEOUT_S, "the transient warm-up"
+            )
+        except Exception as exc:  # the first transient request will compile them instead
+            logger.error("warm-up of the transient kernels failed", exc_info=exc)
+            self.engine.warm_failures.append(f"transient kernels: {exc}")
+            return
+        finally:
+            self.current = None
+        logger.info("transient kernels loaded in a worker (%.2f s)", seconds)
 
     def _warm(self, job: analyses.WarmupJob) -> None:
         if self._stopping.is_set():

@@ -137,3 +137,19 @@ def test_load_tiny_run_has_no_errors(tmp_path):
             assert math.isfinite(value) and value > 0, (name, row)
         assert int(row[column["errors"]]) == 0, row
         assert "MiB" in row[column["memory after"]], row
+
+
+@pytest.mark.timeout(300)
+def test_transient_quick_prints_the_per_revolution_table(tmp_path):
+    output = tmp_path / "transient.md"
+    done = run_script("benchmarks/transient.py", "--quick", "--output", str(output), timeout_s=290)
+    assert output.read_text(encoding="utf-8").strip() == done.stdout.strip()
+    assert "load average" in done.stdout
+    header, rows = markdown_rows(done.stdout)
+    column = {name.split(" ")[0]: i for i, name in enumerate(header)}
+    assert len(rows) == 6
+    for row in rows:
+        ratio = number(row[column["ratio"]])
+        assert math.isfinite(ratio) and ratio > 0, row
+        # both integrate the same equations to rtol 1e-6: the steady amplitudes agree closely
+        assert number(row[column["steady"]]) < 1e-3, row
