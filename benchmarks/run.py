@@ -67,18 +67,18 @@ from rjcalc.hbm.balance import hbm_afc
 from rjcalc.linear.stability import stability_map, threshold_speed
 from rjcalc.model import rpm_to_rad_s
 from rjcalc.presets import get_preset
-from rjcalc.transient.integrate import simulate
+from rjcalc.transient import Criterion, compiled, settle
 
 # --- the baseline time integration --------------------------------------------------------------
 
-CHUNK_REVOLUTIONS = 100  # integrated per step of the settling loop
-STEADY_REVOLUTIONS = 20  # analysed window at the end of each chunk
-#: Settled when the steady amplitude changes by less than this between chunks: 50x below the
-#: 0.5 % agreement goal, so the baseline's own error cannot decide the comparison. (200
-#: revolutions from rest leave the lightly damped paper-interpreted rotor 10-60 % off.)
-SETTLE_RTOL = 1e-4
-MAX_CHUNKS = 20  # 2000 revolutions at most per speed
-SETTLE_TIME_CAP_S = 90.0  # wall time at most per speed
+CHUNK_REVOLUTIONS = 100  # integrated per chunk of the settled run (rjcalc.transient.settle)
+#: Settled (rjcalc.transient.settle's Poincaré-section criterion) when the section changes and
+#: the distance still to go to the periodic orbit are below this share of the clearance: on the
+#: orbits compared (0.1-0.3 C) about 1e-4 of the amplitude, 50x below the 0.5 % agreement goal,
+#: so the baseline's own error cannot decide the comparison. (200 revolutions from rest leave
+#: the lightly damped paper-interpreted rotor 10-60 % off.)
+SETTLE_CRITERION = Criterion(tolerance=1e-5)
+MAX_REVOLUTIONS = 5000  # per speed (the compiled integration: a few seconds at most)
 AGREEMENT_GOAL = 5e-3  # fast methods agree with time integration to 0.5 %
 SAME_SPEED_RTOL = 1e-12  # branch points at "the same" speed (coexisting orbits)
 #: Speeds this close (relative) to an event are not sampled: near a stability change the start
@@ -196,32 +196,20 @@ class Settled:
 
 
 def settled_transient(system, omega: float) -> Settled:
-    """Time integration at ``omega`` [rad/s] from the default start, continued by chunks of
-    :data:`CHUNK_REVOLUTIONS` (each chunk starts from the previous one's final state and time)
-    until the steady rotor amplitude changes by less than :data:`SETTLE_RTOL` between chunks,
-    at most :data:`MAX_CHUNKS` chunks or :data:`SETTLE_TIME_CAP_S`."""
+    """Time integration at ``omega`` [rad/s] from the default start until settled
+    (:func:`rjcalc.transient.settle`, chunks of :data:`CHUNK_REVOLUTIONS`, criterion
+    :data:`SETTLE_CRITERION`, at most :data:`MAX_REVOLUTIONS`)."""
     t0 = time.perf_counter()
-    run = simulate(
-        system, omega, revolutions=CHUNK_REVOLUTIONS, steady_revolutions=STEADY_REVOLUTIONS
+    run = settle(
+        system,
+        omega,
+        criterion=SETTLE_CRITERION,
+        chunk_revolutions=CHUNK_REVOLUTIONS,
+        max_revolutions=MAX_REVOLUTIONS,
     )
-    settled = False
-    chunks = 1
-    while chunks < MAX_CHUNKS and run.status == 0 and time.perf_counter() - t0 < SETTLE_TIME_CAP_S:
-        previous = run.rotor_amplitude
-        run = simulate(
-            system,
-            omega,
-            revolutions=CHUNK_REVOLUTIONS,
-            steady_revolutions=STEADY_REVOLUTIONS,
-            initial_state=run.final_state,
-            start_time=run.final_time,
-        )
-        chunks += 1
-        if abs(run.rotor_amplitude - previous) < SETTLE_RTOL * abs(run.rotor_amplitude):
-            settled = True
-            break
     seconds = time.perf_counter() - t0
-    return Settled(run.rotor_amplitude, run.regime, chunks * CHUNK_REVOLUTIONS, settled, seconds)
+    result = run.result
+    return Settled(result.rotor_amplitude, result.regime, run.revolutions, run.settled, seconds)
 
 
 def stable_synchronous(afc) -> tuple[np.ndarray, np.ndarray]:
@@ -525,6 +513,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.repeat:
         plan = replace(plan, repeat=args.repeat)
     started = machine()
+    compiled.warm_up()  # load the compiled transient once: not a cost of each integrated speed
     rows = core_rows(plan)
     with tempfile.TemporaryDirectory(prefix="rjcalc-bench-") as tmp:
         row, body = cache_row(plan, Path(tmp))

@@ -20,17 +20,16 @@ revolution, at the same unbalance phase), never by a number of revolutions:
   tolerance counts as settled whatever its trend (the integration's own noise, ~rtol of the
   orbit, lies there). A lightly damped orbit (``rho`` near 1) therefore runs until its last
   changes are ``(1 - rho)`` times smaller, not merely small.
-* **quasi-periodic** (a self-excited whirl with the unbalance orbit riding on it: the section is
-  a closed curve, never a point): per chunk, the rotor's amplitude ``max |z - mean z|`` and the
-  radius of its section curve (the rms distance of the section points from their centroid),
-  both relative to ``s = max(amplitude, C)``, and the whirl frequency ratio (the dominant
-  non-synchronous spectral peak over the spin). Over the last three chunks, all self-excited:
-  the whirl ratio changes by at most ``frequency_tolerance``, and for the amplitude and the
+* **quasi-periodic** (a self-excited whirl with the unbalance orbit riding on it: the section is a
+  closed curve, never a point): per chunk, the rotor's amplitude ``max |z - mean z|`` over its
+  second half and the radius of its section curve there (the rms distance of the section points from
+  their centroid), both relative to ``s = max(amplitude, C)``, and the whirl frequency ratio (the
+  dominant non-synchronous spectral peak over the spin). Over the last three chunks, all self-
+  excited: the whirl ratio changes by at most ``frequency_tolerance``, and for the amplitude and the
   radius the last change ``D`` and, where the last two changes have one sign (a trend, not the
   sampling's fluctuation), the tail ``D rho / (1 - rho)`` with ``rho`` their ratio, are within
-  ``envelope_tolerance``; settled when that holds at two successive chunks. A whirl still
-  growing towards its limit cycle (``rho`` near 1) so runs on until the growth left is within
-  the tolerance.
+  ``envelope_tolerance``; settled when that holds at two successive chunks. A whirl still growing
+  towards its limit cycle (``rho`` near 1) so runs on until the growth left is within the tolerance.
 
 ``criterion="auto"`` (default) accepts either; ``"periodic"`` or ``"quasi_periodic"`` only
 the one named. The run stops unsettled at ``max_revolutions`` (reported, with the last
@@ -86,7 +85,7 @@ class Criterion:
 class SettledRun:
     """A run integrated until settled (:func:`settle`).
 
-    ``result``: the last chunk (its steady window is the whole chunk); ``revolutions``: all the
+    ``result``: the last chunk (its steady window is its second half); ``revolutions``: all the
     revolutions integrated; ``settled``; ``kind``: ``"periodic"``, ``"quasi_periodic"`` or
     ``None`` (not settled); ``period_revolutions``: the period ``m`` of a settled periodic
     motion (1: synchronous), else 0; ``change``: per chunk, the measure the criterion compared
@@ -167,7 +166,9 @@ def settle(
 
     ``initial_state`` ``[q, q']`` (4N,) and ``start_time`` [s] start the first chunk as in
     :func:`~rjcalc.transient.integrate.simulate`; ``options`` (``rtol``, ``atol``,
-    ``method``, ``max_step``) go to every chunk. Each chunk's steady window is the whole chunk.
+    ``method``, ``max_step``) go to every chunk. Each chunk's steady window (its amplitudes,
+    spectrum and regime) is its second half, the part whose section changes the periodic
+    criterion judges.
     A chunk that stops near contact or fails ends the run, unsettled, with its message.
     """
     criterion = Criterion() if criterion is None else criterion
@@ -185,7 +186,7 @@ def settle(
             system,
             speed,
             revolutions=chunk_revolutions,
-            steady_revolutions=chunk_revolutions,
+            steady_revolutions=chunk_revolutions // 2,
             initial_state=state,
             start_time=time,
             samples_per_revolution=samples_per_revolution,
@@ -254,7 +255,7 @@ def _least_period(
 
 
 def _window(result: TransientResult, points: npt.NDArray[np.float64], clearance: float) -> _Window:
-    rotor = points[:, :2]
+    rotor = points[points.shape[0] // 2 :, :2]  # the second half, as the steady window
     radius = float(np.sqrt(np.mean(np.sum((rotor - rotor.mean(axis=0)) ** 2, axis=1))))
     return _Window(
         amplitude=result.rotor_amplitude,
