@@ -140,10 +140,10 @@ def machine() -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="4 revolutions, no compile timing")
-    parser.add_argument("--revolutions", type=int, help="revolutions a case (default 20)")
+    parser.add_argument("--revolutions", type=int, help="revolutions a case (default 50)")
     parser.add_argument("--output", help="also write the Markdown to this file")
     args = parser.parse_args(argv)
-    revolutions = args.revolutions or (4 if args.quick else 20)
+    revolutions = args.revolutions or (4 if args.quick else 50)
     lines = [
         f"Started {machine()}.",
         "",

@@ -23,9 +23,15 @@ Wanner, *Solving Ordinary Differential Equations II*, 2nd ed. (Springer 1996), Â
 code RADAU5), with the constants and the control logic of SciPy's
 ``scipy.integrate.Radau`` (the same method), so that both make the same steps up to rounding.
 Why Radau: the film damping makes the equations stiff (the fastest linear rate of the presets is
-up to 4e4 times the spin, :func:`rjcalc.transient.stiffness_ratio`), so an explicit method is
-limited by stability, not accuracy, and L-stability damps the fast film modes; order 5 keeps the
-steps long at the tight tolerances of the reference runs (rtol 1e-10).
+up to 1e5 times the spin, :func:`rjcalc.transient.stiffness_ratio`), so an explicit method is
+limited by stability, not accuracy: measured with SciPy's DOP853 at the default tolerances, its
+steps per revolution follow the stiffness ratio (paper-interpreted at 3000 rpm, ratio 1382: 1380
+steps a revolution; at 300 rpm, ratio 13824: 13742), against 86 and 127 for Radau IIA; only on
+the mildly stiff lund-rigid-rotor (ratio 5: 26 steps, 401 evaluations a revolution against
+Radau's 61 and 448) would it be as cheap. L-stability damps the fast film modes instead of
+resolving them, and order 5 keeps the steps long at the tight tolerances of the reference runs
+(rtol 1e-10). A Rosenbrock method would need an exact Jacobian at every step (and its time
+derivative); Radau's simplified Newton reuses one over many steps.
 """
 
 from __future__ import annotations
