@@ -25,7 +25,10 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     OPENBLAS_NUM_THREADS=1 \
     OMP_NUM_THREADS=1 \
     WEB_CONCURRENCY=1 \
-    MPLCONFIGDIR=/tmp/matplotlib
+    MPLCONFIGDIR=/tmp/matplotlib \
+    NUMBA_CACHE_DIR=/tmp/numba
+# NUMBA_CACHE_DIR: the compiled transient's kernels are cached there (site-packages is read-only
+# and the user has no home): compiled once per container (the warm-up does it), then loaded.
 # One BLAS thread per worker (rjcalc's matrices are small: threads only contend). One server
 # process (WEB_CONCURRENCY, read by uvicorn): it computes in RJCALC_WORKERS worker processes
 # (default one per core), and sweep/optimisation jobs live in the process that started them.
