@@ -5,7 +5,8 @@ References, each independent of the compiled code:
 * the film force and its linearisation of :mod:`rjcalc.film` (NumPy, vectorised);
 * the right-hand side and Jacobian of :class:`rjcalc.transient.equations.Equations` (NumPy),
   and central differences of it where it has no Jacobian (massless journals);
-* trajectories of SciPy's ``Radau`` stepped from Python at rtol 1e-10;
+* trajectories of SciPy's ``Radau`` stepped from Python at rtol 1e-10 (over the Python
+  equations, or over the compiled ones, which the previous item checks);
 * the closed-form short half-film capacity (near contact) and the behaviour of the SciPy path
   at a trial stage through the wall.
 Each tolerance is explained where it is used.
@@ -24,13 +25,14 @@ import pytest
 from numpy.testing import assert_allclose
 
 import rjcalc.transient.equations as equations_module
+from rjcalc.errors import ContactError, ConvergenceError
 from rjcalc.film.forces import ECCENTRICITY_LIMIT, film_force, force_scale, polar_state
 from rjcalc.film.linearisation import _centre_coefficient, film_force_derivatives
 from rjcalc.model import FILM_MODELS, Bearing, rpm_to_rad_s
 from rjcalc.presets import get_preset
 from rjcalc.transient import compiled
 from rjcalc.transient.equations import Equations
-from rjcalc.transient.integrate import simulate, solver_options
+from rjcalc.transient.integrate import integrate_steps, simulate, solver_options, starting_state
 
 MU = 0.02
 C = 50e-6
@@ -174,15 +176,57 @@ def test_compiled_rhs_and_jacobian_equal_the_equations(name, monkeypatch):
 
 # --- trajectories against SciPy's Radau ----------------------------------------------------------
 
-#: (system, rpm): stable synchronous and self-excited, vertical and horizontal, massless journals.
+
+class CompiledEquations(Equations):
+    """:class:`Equations` whose ``rhs`` and ``jacobian`` are the compiled kernels (themselves
+    checked against the Python ones above), for SciPy's solvers to step: the reference then
+    differs from the fast path in everything but the equations (stepping, Newton iteration,
+    error control, dense output, linear algebra), at a fifth of the pure-Python cost."""
+
+    def __init__(self, system, omega: float) -> None:
+        super().__init__(system, omega)
+        self.sysd = compiled.system_data(self)
+
+    def _checked(self, status: int) -> None:
+        if status == compiled.CONTACT:
+            raise ContactError("a trial stage reached the wall")
+        if status != compiled.OK:
+            raise ConvergenceError("massless journal: velocity solve failed")
+
+    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        self.nfev += 1
+        out = np.empty(self.n_state)
+        self._checked(compiled.rhs(t, y, out, self.sysd))
+        return out
+
+    def jacobian(self, t: float, y: np.ndarray) -> np.ndarray:
+        self.njev += 1
+        out = np.empty((self.n_state, self.n_state))
+        self._checked(compiled.jacobian(t, y, out, self.sysd))
+        return out
+
+
+def scipy_radau_over_compiled_equations(system, omega: float, revolutions: int) -> np.ndarray:
+    """Samples (n_state, n) of SciPy's Radau (rtol 1e-10) stepping :class:`CompiledEquations`
+    on simulate's grid, from simulate's default start."""
+    eq = CompiledEquations(system, omega)
+    period = 2 * np.pi / omega
+    grid = period * np.arange(revolutions * 64 + 1) / 64
+    options = solver_options(eq, "Radau", 1e-10, 1e-12, omega, period, None)
+    options["jac"] = eq.jacobian  # massless journals too: the compiled reduced Jacobian
+    record = integrate_steps(eq, starting_state(eq, None), grid, period, "Radau", options)
+    assert record.status == 0, record.message
+    return record.y
+
+
+#: (system, rpm, reference): stable synchronous and self-excited, vertical and horizontal,
+#: massless journals; one reference fully in Python (SciPy's Radau over Equations), the others
+#: SciPy's Radau over the compiled equations.
 TRAJECTORY_CASES = {
-    "vertical synchronous (paper-interpreted, 3000 rpm)": ("paper-interpreted", 3000.0),
-    "vertical self-excited (paper-interpreted, 1300 rpm)": ("paper-interpreted", 1300.0),
-    "horizontal synchronous (lund-rigid-rotor, 6000 rpm)": ("lund-rigid-rotor", 6000.0),
-    "horizontal self-excited, massless journals (jeffcott, 8000 rpm)": (
-        "jeffcott-massless",
-        8000.0,
-    ),
+    "vertical synchronous (paper-interpreted, 3000 rpm)": ("paper-interpreted", 3000.0, False),
+    "vertical self-excited (paper-interpreted, 1300 rpm)": ("paper-interpreted", 1300.0, False),
+    "horizontal synchronous (lund-rigid-rotor, 6000 rpm)": ("lund-rigid-rotor", 6000.0, True),
+    "horizontal self-excited, massless (jeffcott, 8000 rpm)": ("jeffcott-massless", 8000.0, False),
 }
 TRAJECTORY_REVOLUTIONS = 20
 
@@ -191,32 +235,33 @@ TRAJECTORY_REVOLUTIONS = 20
 @pytest.mark.parametrize("case", TRAJECTORY_CASES)
 def test_fast_trajectory_agrees_with_scipy_radau_at_tight_tolerance(case):
     # Both at rtol 1e-10, atol 1e-12 (C, C omega): the global error of each over 20 revolutions
-    # is ~1e-10 of the orbit (measured agreement 7e-14 to 1.3e-10, the largest on the massless
-    # self-excited whirl whose phase error grows along the run). 1e-8 of the orbit scale (its
-    # largest distance from its mean) is the agreement asked for; a modelling difference
-    # (a force term, a sign, the unbalance phase) shows at 1e-6 or more.
-    name, rpm = TRAJECTORY_CASES[case]
+    # is ~1e-10 of the orbit (measured agreement 7e-14 to 1.3e-10 with the pure-Python
+    # reference, the largest on the massless self-excited whirl whose phase error grows along
+    # the run; 1.4e-11 there with the compiled equations). 1e-8 of the orbit scale (its largest
+    # distance from its mean) is the agreement asked for; a modelling difference (a force term,
+    # a sign, the unbalance phase) shows at 1e-6 or more.
+    name, rpm, python_equations = TRAJECTORY_CASES[case]
     system = EQUATION_SYSTEMS[name]
     omega = float(rpm_to_rad_s(rpm))
-    runs = {
-        method: simulate(
-            system,
-            omega,
-            revolutions=TRAJECTORY_REVOLUTIONS,
-            rtol=1e-10,
-            atol=1e-12,
-            method=method,
-        )
-        for method in ("auto", "Radau")
-    }
-    fast, reference = runs["auto"], runs["Radau"]
-    assert fast.status == reference.status == 0
-    assert fast.regime == reference.regime
-    assert fast.t.shape == reference.t.shape
+    kwargs = {"revolutions": TRAJECTORY_REVOLUTIONS, "rtol": 1e-10, "atol": 1e-12}
+    fast = simulate(system, omega, **kwargs)
+    assert fast.status == 0
+    if python_equations:
+        reference = simulate(system, omega, method="Radau", **kwargs)
+        assert reference.status == 0 and reference.regime == fast.regime
+        pairs = [(fast.rotor_xy, reference.rotor_xy), (fast.journal_xy, reference.journal_xy)]
+    else:
+        y = scipy_radau_over_compiled_equations(system, omega, TRAJECTORY_REVOLUTIONS)
+        lay = system.layout
+        pairs = [
+            (fast.rotor_xy, y[2 * lay.disk : 2 * lay.disk + 2]),
+            (fast.journal_xy, y[2 * lay.journal : 2 * lay.journal + 2]),
+        ]
     scale = np.max(np.abs(fast.rotor_xy - fast.rotor_xy.mean(axis=1, keepdims=True)))
-    for body in ("rotor_xy", "journal_xy"):
-        difference = np.max(np.abs(getattr(fast, body) - getattr(reference, body)))
-        assert difference <= 1e-8 * scale, (body, difference / scale)
+    for mine, theirs in pairs:
+        assert mine.shape == theirs.shape
+        difference = np.max(np.abs(mine - theirs))
+        assert difference <= 1e-8 * scale, difference / scale
 
 
 def test_default_tolerance_run_matches_bdf_within_its_tolerance():
