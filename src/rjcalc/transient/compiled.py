@@ -4,8 +4,8 @@ The same equations as :mod:`rjcalc.transient.equations` and the same film models
 :mod:`rjcalc.film.forces` / :mod:`rjcalc.film.linearisation`, written as scalar numba kernels so
 that the whole stepping loop runs compiled: SciPy's solvers step in Python (about 20-60 ms a
 revolution), which a compiled right-hand side alone cannot remove. Entry point:
-:func:`integrate_compiled` (used by :func:`rjcalc.transient.integrate.simulate` with
-``method="auto"``).
+:func:`radau_integrate` with the data of :func:`system_data`, called by
+:func:`rjcalc.transient.integrate.integrate_compiled` (``simulate(method="auto")``).
 
 This module imports numba: it is imported lazily (on the first compiled run), never by
 ``import rjcalc``. Every kernel is compiled with ``cache=True``; where numba finds no writable
