@@ -188,7 +188,8 @@ def test_unbalance_quenches_the_free_whirl_as_time_integration_shows():
 @pytest.mark.parametrize("preset", [RIGID, ELASTIC], ids=["rigid", "elastic"])
 def test_grid_values_converge_with_the_continuation_step(preset, monkeypatch):
     # the values on the requested speeds are interpolated between continuation points: with
-    # four times finer steps (error / 16 for a smooth family) they must agree to the bound
+    # four times finer steps (error / 16 or better for a smooth family; measured 1.5e-4 on the
+    # near-wall family, 2e-3 with linear interpolation) they must agree to the bound
     speeds = preset.speed.speeds()
     coarse = vertical_afc(preset.system, speeds)
     monkeypatch.setattr(whirl_orbits, "SPEED_PIECES", 4 * whirl_orbits.SPEED_PIECES)
@@ -200,7 +201,7 @@ def test_grid_values_converge_with_the_continuation_step(preset, monkeypatch):
         assert excited.any()
         worst = np.max(np.abs(a.rotor_amplitude[excited] / b.rotor_amplitude[excited] - 1.0))
         print(name, worst)
-        assert worst < 1e-3
+        assert worst < 5e-4
 
 
 def test_growth_rates_say_how_fast_the_whirl_develops():

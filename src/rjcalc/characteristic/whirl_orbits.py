@@ -16,8 +16,8 @@ autonomous harmonic balance (:mod:`rjcalc.hbm.rotating`). Each family is
 * judged stable by Hill's method in the turning frame at every continuation point.
 
 On the requested speeds its amplitudes, whirl ratio and largest Floquet real part are
-interpolated between the continuation points (steps of at most 1/:data:`SPEED_PIECES` of the
-range), so stability changes are located to a continuation step.
+interpolated (monotone cubic) between the continuation points (steps of at most
+1/:data:`SPEED_PIECES` of the range), so stability changes are located to a continuation step.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from scipy.interpolate import PchipInterpolator
 
 from ..film.forces import ECCENTRICITY_LIMIT
 from ..hbm.aft import FourierBasis, default_samples
@@ -57,6 +58,8 @@ SPEED_PIECES = 100
 FAMILY_U_STEP = 0.25
 #: Continuation steps of one family in each direction, at most.
 FAMILY_STEPS = 1500
+#: A family stopped at the wall is continued to it with steps this many times smaller.
+WALL_REFINEMENT = 16
 #: Fractions of the unbalance the homotopy from the free whirl visits first (then halved).
 HOMOTOPY_FRACTIONS = (0.25, 0.5, 0.75, 1.0)
 HOMOTOPY_HALVINGS = 3
@@ -205,8 +208,10 @@ def _trace(
             guard=guard,
             max_steps=FAMILY_STEPS,
         )
-        runs.append(run)
         wall.append(run.status == 2 and not ended)
+        if wall[-1] and run.speeds.size > 1:
+            run = _up_to_the_wall(problem, run, speeds, unit, du)
+        runs.append(run)
         if ended and ended[-1] == SHRINKS and run.speeds.size:
             hopf.append(float(run.speeds[-1]))
     down, up = runs
@@ -221,6 +226,36 @@ def _trace(
         "; ".join(f"{side}: {r.message}" for side, r in zip(("down", "up"), runs, strict=True)),
     )
     return sweep, Ends((wall[0], wall[1]), tuple(hopf))
+
+
+def _up_to_the_wall(
+    problem: RotatingBalance, run: Sweep, speeds: _Float, unit: float, du: float
+) -> Sweep:
+    """``run``, which stopped at the eccentricity limit, continued from its last point with
+    steps :data:`WALL_REFINEMENT` times smaller, so that the family ends within that share of
+    a step of the limit (the step that crossed it is dropped, and it may be long)."""
+    heading = float(np.sign(run.speeds[-1] - run.speeds[-2])) or 1.0
+    scale = 1.0 / WALL_REFINEMENT
+    tail = segment(
+        problem,
+        run.u[-1],
+        speeds,
+        float(run.speeds[-1]),
+        du * scale,
+        heading,
+        speed_unit=unit * scale,
+        max_steps=4 * WALL_REFINEMENT,
+    )
+    if tail.speeds.size < 2 or tail.folds.size:
+        return run
+    return Sweep(
+        np.concatenate([run.speeds, tail.speeds[1:]]),
+        np.concatenate([run.u, tail.u[1:]]),
+        run.folds,
+        run.fold_speeds,
+        run.status,
+        run.message,
+    )
 
 
 def _pieces(sweep: Sweep) -> list[slice]:
@@ -242,6 +277,17 @@ def _vertex_values(problem: RotatingBalance, sweep: Sweep) -> dict[str, _Float]:
         "whirl_ratio": np.array([problem.whirl_ratio(u, w) for u, w in pairs]),
         "growth_rate": _growth_rates(problem, sweep),
     }
+
+
+def _interpolate(w: _Float, values: _Float, at: _Float) -> _Float:
+    """``values`` at the continuation speeds ``w`` (increasing) interpolated to ``at``: the
+    monotone piecewise-cubic Hermite interpolant (Fritsch & Carlson 1980, SIAM J. Numer. Anal.
+    17), third order on smooth stretches and without overshoot near a fold, where the family
+    turns steeply; linear on fewer than three points or where ``w`` repeats."""
+    if w.size < 3 or np.any(np.diff(w) <= 0.0):
+        out: _Float = np.interp(at, w, values)
+        return out
+    return np.asarray(PchipInterpolator(w, values)(at), dtype=float)
 
 
 def _growth_rates(problem: RotatingBalance, sweep: Sweep) -> _Float:
@@ -282,9 +328,9 @@ def _on_grid(
     sweep: Sweep, values: dict[str, _Float], speeds: _Float
 ) -> dict[str, npt.NDArray[np.generic]]:
     """The family at the requested speeds: on every piece between folds, each covered speed
-    (in the piece's direction) with the values interpolated linearly between the continuation
-    points around it (steps of at most 1/:data:`SPEED_PIECES` of the range: the tests bound
-    the error against the exact orbits), then the fold vertex closing the piece (grid -1)."""
+    (in the piece's direction) with the values interpolated between the continuation points
+    (:func:`_interpolate`; steps of at most 1/:data:`SPEED_PIECES` of the range: the tests bound
+    the error), then the fold vertex closing the piece (grid -1)."""
     columns: dict[str, list[npt.NDArray[np.generic]]] = {
         k: [] for k in ("speeds", *values, "grid", "fold", "segment")
     }
@@ -299,7 +345,7 @@ def _on_grid(
         at = np.append(speeds[inside], w[-1]) if fold else speeds[inside]
         columns["speeds"].append(at)
         for key, value in values.items():
-            column = np.interp(at, w[order], value[piece][order])
+            column = _interpolate(w[order], value[piece][order], at)
             if fold:
                 column[-1] = value[piece][-1]
             columns[key].append(column)

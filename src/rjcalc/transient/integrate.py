@@ -94,18 +94,22 @@ class TransientResult:
     by a parabola through the three samples around the maximum; ``max_eccentricity_ratio`` is
     the largest ``eps`` in it. ``spectrum`` is the disk orbit's (:mod:`rjcalc.transient.spectrum`);
     ``dominant_frequency_ratio`` is its largest peak / spin (signed: < 0 backward whirl);
-    ``whirl_frequency_ratio`` the largest non-synchronous peak / spin (0 when the
-    non-synchronous content is below ``SELF_EXCITED_AMPLITUDE * C`` rms);
+    ``whirl_frequency_ratio`` the largest non-synchronous peak / spin of the disk orbit, or of
+    the journal's motion in its sleeve where the disk has none (0 when the non-synchronous
+    content of both is below ``SELF_EXCITED_AMPLITUDE * C`` rms);
     ``subsynchronous_fraction`` the share of the spectral *energy* with ``|nu| < 0.9 omega``;
     ``nonsynchronous_fraction`` the share outside ``|nu - k omega| <= 0.05 omega`` (k integer);
     ``steady_change`` how far the disk orbit still changes over the window
     (:func:`~rjcalc.transient.spectrum.orbit_change`, relative: ~1e-6 for a settled orbit).
 
     ``regime``: ``"near_contact"`` if the run stopped at ``eps = film.ECCENTRICITY_LIMIT`` (or a
-    trial stage touched the wall); else ``"self_excited"`` if the non-synchronous share exceeds
-    ``SELF_EXCITED_SHARE``, its rms amplitude ``SELF_EXCITED_AMPLITUDE * C``, and it is
-    sustained (:func:`nonperiodic_trend` >= ``SUSTAINED_RATIO``); else ``"synchronous"`` (which
-    then includes a start transient still dying out).
+    trial stage touched the wall); else ``"self_excited"`` if, for the disk orbit or for the
+    journal's motion in its sleeve (where the film acts: a whirl confined to the bearing and
+    the support, under a disk held synchronous by its unbalance, is self-excited too), the
+    non-synchronous share exceeds ``SELF_EXCITED_SHARE``, its rms amplitude
+    ``SELF_EXCITED_AMPLITUDE * C``, and it is sustained (:func:`nonperiodic_trend` >=
+    ``SUSTAINED_RATIO``); else ``"synchronous"`` (which then includes a start transient still
+    dying out).
 
     ``final_state`` ``[q, q']`` (4N,) at ``final_time`` chains runs. ``status``: 0 end reached,
     1 stopped near contact, -1 solver failure; ``message``; ``nfev``, ``njev``, ``nsteps``.
@@ -451,20 +455,29 @@ def _summarise(
     synchronous = harmonic_mask(spectrum, omega, HARMONIC_BAND * omega)
     subsynchronous = np.abs(spectrum.frequency) < SUBSYNCHRONOUS_RATIO * omega
     nonsynchronous_fraction = spectrum.energy_share(~synchronous)
-    whirl_present = (
-        spectrum.tone_amplitude(~synchronous)
-        > SELF_EXCITED_AMPLITUDE * system.bearing.radial_clearance
-    )
+    clearance = system.bearing.radial_clearance
+    disk_whirl = _whirl_ratio(spectrum, synchronous, omega, clearance)
+    # the film acts on the journal in its sleeve: a whirl confined to the bearing and the
+    # support (a disk held synchronous by its unbalance) is self-excited motion too
+    relative = np.tensordot(eq.selector, y[: eq.n_real, uniform], axes=1)
+    rel_spectrum = orbit_spectrum(relative[0] + 1j * relative[1], dt)
+    rel_synchronous = harmonic_mask(rel_spectrum, omega, HARMONIC_BAND * omega)
+    journal_whirl = _whirl_ratio(rel_spectrum, rel_synchronous, omega, clearance)
     if record.status == 1:
         regime = "near_contact"
     elif (
-        whirl_present
+        disk_whirl is not None
         and nonsynchronous_fraction > SELF_EXCITED_SHARE
         and nonperiodic_trend(rotor[:, uniform], samples_per_revolution) >= SUSTAINED_RATIO
+    ) or (
+        journal_whirl is not None
+        and rel_spectrum.energy_share(~rel_synchronous) > SELF_EXCITED_SHARE
+        and nonperiodic_trend(relative, samples_per_revolution) >= SUSTAINED_RATIO
     ):
         regime = "self_excited"
     else:
         regime = "synchronous"
+    whirl_ratio = disk_whirl if disk_whirl is not None else journal_whirl
     if final is None:
         final = eq.full_state(float(t[-1]), y[:, -1])
     return TransientResult(
@@ -480,7 +493,7 @@ def _summarise(
         max_eccentricity_ratio=float(eps[steady].max()) if eps.size else 0.0,
         spectrum=spectrum,
         dominant_frequency_ratio=spectrum.peak()[0] / omega,
-        whirl_frequency_ratio=spectrum.peak(~synchronous)[0] / omega if whirl_present else 0.0,
+        whirl_frequency_ratio=0.0 if whirl_ratio is None else whirl_ratio,
         subsynchronous_fraction=spectrum.energy_share(subsynchronous),
         nonsynchronous_fraction=nonsynchronous_fraction,
         steady_change=orbit_change(rotor[:, uniform], samples_per_revolution),
@@ -494,6 +507,16 @@ def _summarise(
         nsteps=record.nsteps,
         steady_start=steady_start,
     )
+
+
+def _whirl_ratio(
+    spectrum: Spectrum, synchronous: npt.NDArray[np.bool_], omega: float, clearance: float
+) -> float | None:
+    """The strongest non-synchronous peak's frequency / spin, or None when the non-synchronous
+    content is below ``SELF_EXCITED_AMPLITUDE * C`` rms (no whirl)."""
+    if spectrum.tone_amplitude(~synchronous) <= SELF_EXCITED_AMPLITUDE * clearance:
+        return None
+    return float(spectrum.peak(~synchronous)[0] / omega)
 
 
 def stiffness_ratio(system: System, speed: float) -> float:
