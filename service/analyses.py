@@ -89,8 +89,14 @@ def run_stability(request: StabilityRequest) -> StabilityResponse:
 #: balance ~6 ms (with Hill stability and the truncation check); transient: per simulated
 #: revolution, both sweeps.
 AFC_COST_PER_SPEED = {"exact": 1.0, "paper": 0.5, "hbm": 8.0}
+#: The exact method's search for self-excited orbits (whirl-with-unbalance families by harmonic
+#: balance, whatever the number of speeds) [cost units]: measured 1.5-2.7 s on the paper presets
+#: (one BLAS thread), rounded up.
+EXACT_WHIRL_SEARCH_COST = 5000.0
 HBM_START_HARMONICS = 3
-TRANSIENT_COST_PER_REVOLUTION = 40.0  # measured 20-27 ms per revolution (one BLAS thread)
+#: Work of one revolution of time integration [cost units]: the compiled integrator measured
+#: 0.32-0.72 ms per revolution on every preset (benchmarks/transient.py), rounded up.
+TRANSIENT_COST_PER_REVOLUTION = 1.0
 TRANSIENT_SWEEPS = 2  # run-up and run-down
 
 
@@ -111,7 +117,8 @@ def afc_cost(request: AfcRequest) -> float:
         return AFC_COST_PER_SPEED["hbm"] * hbm_work_factor(request) * points + hbm_whirl_cost(
             request
         )
-    return AFC_COST_PER_SPEED[method] * points
+    search = EXACT_WHIRL_SEARCH_COST if method == "exact" else 0.0
+    return AFC_COST_PER_SPEED[method] * points + search
 
 
 def hbm_work_factor(request: AfcRequest) -> float:
@@ -162,11 +169,13 @@ STIFFNESS_RATIO_FREE = 1.0e5
 
 
 def stiffness_factor(system: SystemIn, lowest_rad_s: float) -> float:
-    """How many times dearer than a preset's a revolution of this machine is: its stiffness
-    ratio at the lowest speed of the run over :data:`STIFFNESS_RATIO_FREE` (at least 1)."""
-    return max(
-        1.0, transient.stiffness_ratio(system.to_core(), lowest_rad_s) / STIFFNESS_RATIO_FREE
-    )
+    """How many times dearer than a preset's a revolution of this machine is: the square of its
+    stiffness ratio at the lowest speed of the run over :data:`STIFFNESS_RATIO_FREE` (at least
+    1). The integrator's steps per revolution barely grow up to there (86 at a ratio of 1.4e3,
+    127 at 1.4e4) and explode far above it (1.1e5 at 2.1e7: 2 s a revolution, 4000 times a
+    preset's); the square (45 000 times there) bounds that from above."""
+    ratio = transient.stiffness_ratio(system.to_core(), lowest_rad_s) / STIFFNESS_RATIO_FREE
+    return max(1.0, ratio**2)
 
 
 def transient_cost(request: TransientRequest) -> float:

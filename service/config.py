@@ -51,7 +51,11 @@ class Settings(BaseSettings):
         "computing then are listed by /readyz and finish in the background",
     )
     max_transient_revolutions: int = Field(
-        2000, ge=10, description="Largest number of simulated revolutions per speed"
+        20_000,
+        ge=10,
+        description="Largest number of simulated revolutions per speed (about 10 s of the "
+        "compiled integrator; a whip that grows with an e-folding time of a second needs "
+        "thousands)",
     )
     workers: int = Field(
         0,

@@ -7,7 +7,8 @@ from fastapi.testclient import TestClient
 
 #: Found by schemathesis: a 1 µg rotor on a metre-long, 0.1 µm-clearance film at 1 rpm. Its
 #: stiffness ratio is 2e7 (the presets stay below 1e5); 10 revolutions ran past 60 s, both before
-#: and after the round-two redesign.
+#: and after the round-two redesign, and take about 20 s with the compiled integrator (2
+#: revolutions: 5 s). Priced at the square of the ratio: 10 x 45 000 units, over the 60 000.
 STIFF = {
     "direction": "up",
     "speed_rpm": 1.0,
@@ -31,6 +32,7 @@ def test_a_very_stiff_machine_is_priced_by_its_stiffness_and_refused(client: Tes
 
 
 def test_an_ordinary_machine_keeps_its_price(client: TestClient) -> None:
+    # 20 revolutions of a preset: 20 units (about 10 ms of compiled integration)
     preset = client.get("/v1/presets/paper-interpreted").json()
     body = {
         "system": preset["system"],
