@@ -123,7 +123,9 @@ def test_load_tiny_run_has_no_errors(tmp_path):
     if shutil.which("wrk") is None:
         pytest.fail(WRK_HINT)
     output = tmp_path / "load.md"
-    args = ("--duration", "1", "--threads", "1", "--connections", "2", "--output", str(output))
+    # 6 s a phase: an uncached AFC of the default (vertical) preset takes 1.5-3 s (its
+    # whirl-with-unbalance search), so a shorter phase may complete none
+    args = ("--duration", "6", "--threads", "1", "--connections", "2", "--output", str(output))
     done = run_script("benchmarks/load.py", *args, timeout_s=110)
     assert output.read_text(encoding="utf-8").strip() == done.stdout.strip()
     assert "server memory before:" in done.stdout

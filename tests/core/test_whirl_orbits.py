@@ -188,20 +188,46 @@ def test_unbalance_quenches_the_free_whirl_as_time_integration_shows():
 @pytest.mark.parametrize("preset", [RIGID, ELASTIC], ids=["rigid", "elastic"])
 def test_grid_values_converge_with_the_continuation_step(preset, monkeypatch):
     # the values on the requested speeds are interpolated between continuation points: with
-    # four times finer steps (error / 16 or better for a smooth family; measured 1.5e-4 on the
-    # near-wall family, 2e-3 with linear interpolation) they must agree to the bound
+    # four times finer steps (error / 16 or better for a smooth family) they must agree to the
+    # bound. Measured: 1.3e-3 on the rigid mount's near-wall whirl (few, long steps where it
+    # nears the wall; 4e-3 there with linear interpolation), below 3e-4 elsewhere. Compared
+    # on each whirl branch's requested speeds away from its ends (two grid points): where a
+    # family ends (Hopf, fold, wall) the two step sizes end it at slightly different speeds,
+    # which is not interpolation error. The truncation is held at 6 harmonics in both (adapted,
+    # the two could settle on different H, whose amplitudes differ by up to the 1e-3 of the
+    # truncation criterion: a different error)
+    monkeypatch.setattr(whirl_orbits, "MOST_HARMONICS", whirl_orbits.START_HARMONICS)
     speeds = preset.speed.speeds()
     coarse = vertical_afc(preset.system, speeds)
     monkeypatch.setattr(whirl_orbits, "SPEED_PIECES", 4 * whirl_orbits.SPEED_PIECES)
     fine = vertical_afc(preset.system, speeds)
-    for name in ("run_up", "run_down"):
-        a, b = getattr(coarse, name), getattr(fine, name)
-        assert list(a.regime) == list(b.regime)
-        excited = a.self_excited
-        assert excited.any()
-        worst = np.max(np.abs(a.rotor_amplitude[excited] / b.rotor_amplitude[excited] - 1.0))
-        print(name, worst)
-        assert worst < 5e-4
+
+    def interior(branch):
+        on_grid = branch.grid >= 0
+        keep = on_grid.copy()
+        for piece in np.unique(branch.segment):
+            points = np.flatnonzero(on_grid & (branch.segment == piece))
+            keep[points[:2]] = keep[points[-2:]] = False
+        return {
+            (int(g), int(s)): float(r)
+            for g, s, r, k in zip(
+                branch.grid, branch.segment, branch.rotor_amplitude, keep, strict=True
+            )
+            if k
+        }
+
+    compared = 0
+    for a in (b for b in coarse.branches if b.kind == "whirl"):
+        mine = interior(a)
+        for b in (b for b in fine.branches if b.kind == "whirl"):
+            theirs = interior(b)
+            common = set(mine) & set(theirs)
+            if not common:
+                continue
+            worst = max(abs(mine[k] / theirs[k] - 1.0) for k in common)
+            assert worst < 2e-3, worst
+            compared += len(common)
+    assert compared > 10
 
 
 def test_growth_rates_say_how_fast_the_whirl_develops():

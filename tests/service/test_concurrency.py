@@ -31,7 +31,8 @@ DEADLINE_SLACK_S = 1.5
 
 
 def _transient(speed_rpm: float, revolutions: int) -> dict[str, Any]:
-    """One speed of the horizontal rigid rotor: ~25 ms per revolution in a worker."""
+    """One speed of the horizontal rigid rotor: ~0.3-0.5 ms per revolution in a worker (the
+    compiled integrator)."""
     return {
         "system": HORIZONTAL_RIGID,
         "speed_rpm": speed_rpm,
@@ -80,7 +81,7 @@ def _join(threads: list[threading.Thread]) -> None:
 
 def test_identical_concurrent_requests_compute_once(live_server_factory: Callable) -> None:
     server = live_server_factory(create_app(Settings(warm_presets=False)))
-    body = _transient(3100, 60)  # ~1.5 s: every client arrives while it computes
+    body = _transient(3100, 3000)  # ~1-1.5 s: every client arrives while it computes
     answers, threads = _start(server, [("/v1/transient", body)] * 6)
     _join(threads)
     assert [a.status_code for a in answers if a] == [200] * 6
@@ -92,7 +93,7 @@ def test_identical_concurrent_requests_compute_once(live_server_factory: Callabl
 
 def test_livez_stays_fast_while_heavy_requests_run(live_server_factory: Callable) -> None:
     server = live_server_factory(create_app(Settings(warm_presets=False)))
-    heavy = [("/v1/transient", _transient(2900 + 10 * i, 50)) for i in range(3)]
+    heavy = [("/v1/transient", _transient(2900 + 10 * i, 3000)) for i in range(3)]
     heavy += [("/v1/afc", _afc(7000 + 100 * i)) for i in range(3)]
     latencies: list[float] = []
     running_seen = 0.0
@@ -129,7 +130,7 @@ def test_past_the_time_limit_504_quickly_and_the_worker_is_replaced(
     server = live_server_factory(create_app(Settings(warm_presets=False, time_limit_s=limit)))
     with server.client() as client:
         started = time.perf_counter()
-        answer = client.post("/v1/transient", json=_transient(3000, 400))  # ~10 s of work
+        answer = client.post("/v1/transient", json=_transient(3000, 20000))  # ~7-10 s of work
         elapsed = time.perf_counter() - started
         assert answer.status_code == 504
         assert elapsed < limit + DEADLINE_SLACK_S
@@ -137,6 +138,10 @@ def test_past_the_time_limit_504_quickly_and_the_worker_is_replaced(
         assert error["type"] == "deadline_exceeded" and "0.5 s" in error["msg"]
         assert "fewer" in error["msg"] and answer.json()["request_id"]
         assert _running(client) == 0  # the stopped computation holds no slot
-        # the ended worker was replaced: the pool serves the next computation
-        follow = client.post("/v1/transient", json=_transient(3000, 12))
+        # the ended worker was replaced: the pool serves the next computation (the paper
+        # estimator: a transient would first load the compiled kernels in the new worker,
+        # 0.6 s, past this deployment's 0.5 s limit)
+        speed = {"start_rpm": 500, "stop_rpm": 5000, "points": 40}
+        estimate = {"system": VERTICAL_SYSTEM, "speed": speed, "method": "paper"}
+        follow = client.post("/v1/afc", json=estimate)
         assert follow.status_code == 200 and follow.headers["x-cache"] == "miss"

@@ -49,9 +49,9 @@ def _stability(points: int) -> StabilityRequest:
 
 
 def _slow_transient() -> TransientRequest:
-    """About 10 s of time integration (~25 ms per revolution)."""
+    """About 7-10 s of time integration (~0.3-0.5 ms per revolution, compiled)."""
     return TransientRequest.model_validate(
-        {"system": HORIZONTAL_RIGID, "speed_rpm": 3000, "revolutions": 400}
+        {"system": HORIZONTAL_RIGID, "speed_rpm": 3000, "revolutions": 20000}
     )
 
 
