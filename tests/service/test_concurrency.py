@@ -126,7 +126,9 @@ def _running(client: httpx.Client) -> float:
 def test_past_the_time_limit_504_quickly_and_the_worker_is_replaced(
     live_server_factory: Callable,
 ) -> None:
-    limit = 0.5
+    # 2 s: long enough for a replacement worker to start and answer a light computation on a
+    # loaded machine (in CI it took over 0.5 s), far below the 7-10 s of the slow request
+    limit = 2.0
     server = live_server_factory(create_app(Settings(warm_presets=False, time_limit_s=limit)))
     with server.client() as client:
         started = time.perf_counter()
@@ -135,12 +137,11 @@ def test_past_the_time_limit_504_quickly_and_the_worker_is_replaced(
         assert answer.status_code == 504
         assert elapsed < limit + DEADLINE_SLACK_S
         error = answer.json()["detail"][0]
-        assert error["type"] == "deadline_exceeded" and "0.5 s" in error["msg"]
+        assert error["type"] == "deadline_exceeded" and "2 s" in error["msg"]
         assert "fewer" in error["msg"] and answer.json()["request_id"]
         assert _running(client) == 0  # the stopped computation holds no slot
         # the ended worker was replaced: the pool serves the next computation (the paper
-        # estimator: a transient would first load the compiled kernels in the new worker,
-        # 0.6 s, past this deployment's 0.5 s limit)
+        # estimator: a transient would first load the compiled kernels in the new worker)
         speed = {"start_rpm": 500, "stop_rpm": 5000, "points": 40}
         estimate = {"system": VERTICAL_SYSTEM, "speed": speed, "method": "paper"}
         follow = client.post("/v1/afc", json=estimate)
