@@ -19,16 +19,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import subprocess
 import sys
 import tempfile
 import time
 from dataclasses import dataclass, replace
-from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
+from run import machine
 
 from rjcalc.model import System, rpm_to_rad_s
 from rjcalc.presets import get_preset
@@ -123,18 +122,6 @@ def start_rows() -> list[str]:
         f"| first compiled run, cache filled (kernels loaded), spawn to exit | {warm:.2f} s |",
         f"| `import rjcalc.transient` alone, spawn to exit (before numba) | {base:.2f} s |",
     ]
-
-
-def machine() -> str:
-    load = " ".join(Path("/proc/loadavg").read_text().split()[:3])
-    commit = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
-    ).stdout.strip()
-    return (
-        f"{datetime.now(UTC):%Y-%m-%d %H:%M} UTC, {os.cpu_count()} cores, load average {load}, "
-        f"Python {platform.python_version()}, OPENBLAS_NUM_THREADS="
-        f"{os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, commit {commit or '?'}"
-    )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -60,8 +60,9 @@ FAMILY_U_STEP = 0.25
 FAMILY_STEPS = 1500
 #: A family stopped at the wall is continued to it with steps this many times smaller.
 WALL_REFINEMENT = 16
-#: Fractions of the unbalance the homotopy from the free whirl visits first (then halved).
-HOMOTOPY_FRACTIONS = (0.25, 0.5, 0.75, 1.0)
+#: Step of the homotopy from the free whirl, as a fraction of the unbalance (halved where
+#: Newton's method fails).
+HOMOTOPY_STEP = 0.25
 HOMOTOPY_HALVINGS = 3
 #: The family ends on the synchronous orbit when its whirl shrinks below this [x C] ...
 OSCILLATION_MIN = 1e-3
@@ -140,9 +141,9 @@ def _with_unbalance(system: System, fraction: float) -> System:
 
 def add_unbalance(problem: RotatingBalance, u_free: _Float, omega: float) -> _Float | None:
     """The orbit with the machine's unbalance, from the free whirl ``u_free`` at ``omega``, by
-    Newton's method along :data:`HOMOTOPY_FRACTIONS` of ``e_u`` (a failed fraction is
+    Newton's method at fractions of ``e_u`` :data:`HOMOTOPY_STEP` apart (a failed one is
     approached in halved steps); None if no path is found."""
-    u, done, step = u_free, 0.0, HOMOTOPY_FRACTIONS[0]
+    u, done, step = u_free, 0.0, HOMOTOPY_STEP
     halvings = 0
     while done < 1.0:
         target = min(1.0, done + step)
@@ -150,7 +151,6 @@ def add_unbalance(problem: RotatingBalance, u_free: _Float, omega: float) -> _Fl
         result = newton(scaled, u, omega)
         if result.converged and _is_whirl(problem, result.u, omega):
             u, done = result.u, target
-            step = HOMOTOPY_FRACTIONS[0] if halvings == 0 else step
             continue
         halvings += 1
         if halvings > HOMOTOPY_HALVINGS:

@@ -160,6 +160,27 @@ def film_harmonics(
     return f_hat, j_z + rate * (j_v @ basis.derivative), j_v
 
 
+def lift_to_coordinates(
+    j4: np.ndarray, to_coordinates: np.ndarray, relative: np.ndarray
+) -> np.ndarray:
+    """A film Jacobian between relative-motion harmonics (q, i, j, p) (:func:`film_harmonics`)
+    as the Jacobian (P n, P n) between the coordinates' harmonics: ``T_g J T_r`` for every pair
+    of harmonics, with ``to_coordinates`` ``T_g`` (n, 2) and ``relative`` ``T_r`` (2, n)."""
+    size = j4.shape[0] * relative.shape[1]
+    lifted = to_coordinates @ j4.transpose(0, 3, 1, 2) @ relative  # (q, p, n, n)
+    out: np.ndarray = lifted.transpose(0, 2, 1, 3).reshape(size, size)
+    return out
+
+
+def carried_harmonics(coefficients: np.ndarray, size: int) -> np.ndarray:
+    """Harmonic-major coefficients (P, n) on a basis of ``size`` coefficients: truncated, or
+    padded with zero harmonics."""
+    out = np.zeros((size, coefficients.shape[1]))
+    keep = min(size, coefficients.shape[0])
+    out[:keep] = coefficients[:keep]
+    return out
+
+
 def default_samples(harmonics: int) -> int:
     """AFT samples for ``H`` harmonics: a power of two >= 8 H (>= 16), well above 2H+1 so the
     film force's higher harmonics alias little; the doubling check verifies it."""

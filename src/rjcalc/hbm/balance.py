@@ -46,7 +46,14 @@ from ..errors import ContactError, ConvergenceError, InputError
 from ..film.forces import ECCENTRICITY_LIMIT, force_scale
 from ..linear.equilibrium import static_equilibrium
 from ..model import System, check_speeds, speed_text
-from .aft import FourierBasis, default_samples, film_harmonics, orbit_measures
+from .aft import (
+    FourierBasis,
+    carried_harmonics,
+    default_samples,
+    film_harmonics,
+    lift_to_coordinates,
+    orbit_measures,
+)
 from .hill import floquet_exponents
 
 logger = logging.getLogger(__name__)
@@ -182,11 +189,9 @@ class HarmonicBalance:
         return f_hat.ravel(), jac, jac_v
 
     def _lift(self, j4: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        """Film Jacobian (q, i, j, p) in relative coordinates -> (P 2N, P 2N) in ``q``:
-        ``T_g J T_r`` for every pair of harmonics."""
+        """Film Jacobian (q, i, j, p) in relative coordinates -> (P 2N, P 2N) in ``q``."""
         ops = self._operators
-        lifted = ops["gen"] @ j4.transpose(0, 3, 1, 2) @ ops["rel"]  # (q, p, 2N, 2N)
-        return lifted.transpose(0, 2, 1, 3).reshape(self.size, self.size)
+        return lift_to_coordinates(j4, ops["gen"], ops["rel"])
 
     def residual(
         self, u: npt.NDArray[np.float64], omega: float
@@ -231,10 +236,7 @@ class HarmonicBalance:
         """The same problem on ``basis`` and ``u`` carried over (truncated or zero-padded)."""
         other = HarmonicBalance(self.system, basis, self.reference_force)
         coeffs = u.reshape(self.basis.size, self.n_coords)
-        out = np.zeros((basis.size, self.n_coords))
-        keep = min(basis.size, self.basis.size)
-        out[:keep] = coeffs[:keep]
-        return other, out.ravel()
+        return other, carried_harmonics(coeffs, basis.size).ravel()
 
 
 @dataclass(frozen=True)

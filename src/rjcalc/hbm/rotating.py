@@ -44,7 +44,13 @@ import numpy as np
 import numpy.typing as npt
 
 from ..model import System
-from .aft import FourierBasis, film_harmonics, orbit_measures
+from .aft import (
+    FourierBasis,
+    carried_harmonics,
+    film_harmonics,
+    lift_to_coordinates,
+    orbit_measures,
+)
 from .balance import Residual
 from .hill import floquet_exponents
 
@@ -172,9 +178,7 @@ class RotatingBalance:
     def _lift(self, j4: _Float) -> _Float:
         """Film Jacobian (q, i, j, p) in relative coordinates -> (P 2N, P 2N) in ``q``."""
         ops = self._operators
-        lifted = ops["gen"] @ j4.transpose(0, 3, 1, 2) @ ops["rel"]  # (q, p, 2N, 2N)
-        out: _Float = lifted.transpose(0, 2, 1, 3).reshape(self.n_harmonic, self.n_harmonic)
-        return out
+        return lift_to_coordinates(j4, ops["gen"], ops["rel"])
 
     def residual(self, u: _Float, omega: float) -> Residual:
         """``R`` (P 2N + 1,), ``dR/du`` (square) and ``dR/domega`` [s] of the scaled problem:
@@ -250,7 +254,4 @@ class RotatingBalance:
         """The same problem on ``basis`` and ``u`` carried over (truncated or zero-padded)."""
         other = RotatingBalance(self.system, basis, self.reference_force, self.omega_ref)
         coeffs = u[: self.n_harmonic].reshape(self.basis.size, self.n_coords)
-        out = np.zeros((basis.size, self.n_coords))
-        keep = min(basis.size, self.basis.size)
-        out[:keep] = coeffs[:keep]
-        return other, np.append(out.ravel(), u[-1])
+        return other, np.append(carried_harmonics(coeffs, basis.size).ravel(), u[-1])
