@@ -16,39 +16,24 @@ where the measured agreement allows: the truncation (doubling ``H`` changes ampl
 < 1e-3) and the settle criterion's envelope tolerance (1e-3) bound the difference.
 """
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from rjcalc.characteristic.circular import vertical_afc
-from rjcalc.characteristic.circular_orbits import CONTINUATION, Scaled, traced_curve
-from rjcalc.characteristic.whirl import whirl_curves
 from rjcalc.model import rpm_to_rad_s
 from rjcalc.presets import get_preset
 from rjcalc.transient import settle
+
+sys.path.insert(0, str(Path(__file__).parent))
+from test_whirl_orbits import free_whirl_state  # noqa: E402
 
 RIGID = get_preset("paper-interpreted-rigid")
 ELASTIC = get_preset("paper-interpreted")
 AMPLITUDE_RTOL = 5e-3
 WHIRL_RATIO_TOL = 0.005
-
-
-def free_whirl_state(system, omega):
-    """``[q, q']`` on the free circular whirl nearest ``omega`` [rad/s] (fixed frame, t = 0:
-    ``z = Z``, ``z' = i lambda Z``), and that speed; the whirl traced over 100-20 000 rpm."""
-    speeds = rpm_to_rad_s(np.linspace(100.0, 20000.0, 400))
-    sc = Scaled.of(system, float(speeds[-1]))
-    curves = whirl_curves(sc, speeds / sc.omega_ref, **CONTINUATION)
-    points = [
-        (c, k) for c in (traced_curve(x, x.u[:, 0]) for x in curves) for k in range(c.nu.size)
-    ]
-    c, k = min(points, key=lambda p: abs(p[0].nu[p[1]] * sc.omega_ref - omega))
-    eps, whirl = c.eps[k : k + 1], c.u[k : k + 1, 1]
-    z = sc.orbit(eps.astype(complex), whirl, sc.film_ratio(eps, whirl, c.nu[k : k + 1]), False)[0]
-    z = z * system.bearing.radial_clearance
-    rate = 1j * whirl[0] * sc.omega_ref * z
-    q = np.column_stack([z.real, z.imag]).ravel()
-    v = np.column_stack([rate.real, rate.imag]).ravel()
-    return np.concatenate([q, v]), float(c.nu[k] * sc.omega_ref)
 
 
 def shown(afc, omega):

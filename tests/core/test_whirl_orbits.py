@@ -32,13 +32,13 @@ from rjcalc.characteristic.whirl_orbits import free_whirl_start
 from rjcalc.hbm.aft import FourierBasis, default_samples
 from rjcalc.hbm.balance import newton, reference_force
 from rjcalc.hbm.rotating import RotatingBalance
-from rjcalc.linear.rotating import eigenvalues, rotating_state_matrix
-from rjcalc.model import Support
+from rjcalc.linear.rotating import eigenvalues
+from rjcalc.model import Support, rpm_to_rad_s
 from rjcalc.presets import get_preset
 from rjcalc.transient import simulate
 
 sys.path.insert(0, str(Path(__file__).parent))
-from test_circular import jeffcott  # noqa: E402
+from test_circular import BEARING, MU, jeffcott, rotating_eigenvalues  # noqa: E402
 
 RIGID = get_preset("paper-interpreted-rigid")
 ELASTIC = get_preset("paper-interpreted")
@@ -49,6 +49,23 @@ def free_whirl(system, speeds):
     sc = Scaled.of(system, float(speeds[-1]))
     curves = whirl_curves(sc, speeds / sc.omega_ref, **CONTINUATION)
     return sc, [traced_curve(c, c.u[:, 0]) for c in curves]
+
+
+def free_whirl_state(system, omega):
+    """``[q, q']`` on the free circular whirl (its unbalance ignored) at the requested speed
+    nearest ``omega`` [rad/s] of 100-20 000 rpm, in the fixed frame at t = 0 (``z = Z``,
+    ``z' = i lambda Z``), and that speed."""
+    speeds = rpm_to_rad_s(np.linspace(100.0, 20000.0, 400))
+    sc, curves = free_whirl(system, speeds)
+    points = [(c, k) for c in curves for k in range(c.nu.size)]
+    c, k = min(points, key=lambda p: abs(p[0].nu[p[1]] * sc.omega_ref - omega))
+    eps, whirl = c.eps[k : k + 1], c.u[k : k + 1, 1]
+    z = sc.orbit(eps.astype(complex), whirl, sc.film_ratio(eps, whirl, c.nu[k : k + 1]), False)[0]
+    z = z * system.bearing.radial_clearance
+    rate = 1j * whirl[0] * sc.omega_ref * z
+    q = np.column_stack([z.real, z.imag]).ravel()
+    v = np.column_stack([rate.real, rate.imag]).ravel()
+    return np.concatenate([q, v]), float(c.nu[k] * sc.omega_ref)
 
 
 def problem_of(system, sc, harmonics=3):
@@ -168,17 +185,7 @@ def test_unbalance_quenches_the_free_whirl_as_time_integration_shows():
     # orbit: after 600 revolutions the orbit is within 0.2 % of the exact one (its slowest
     # mode decays by ~e^-1.3 per 100 revolutions: measured 43.9, 16.0, 11.9, 11.29,
     # 11.20, 11.185 um per 100 revolutions, converging on 11.18)
-    sc, curves = free_whirl(system, speeds)
-    curve = curves[0]
-    k = int(np.argmin(np.abs(curve.nu * sc.omega_ref - 1300.0)))
-    omega = float(curve.nu[k] * sc.omega_ref)
-    eps, whirl = curve.eps[k : k + 1], curve.u[k : k + 1, 1]
-    z = sc.orbit(eps.astype(complex), whirl, sc.film_ratio(eps, whirl, curve.nu[k : k + 1]), False)
-    z = z[0] * system.bearing.radial_clearance
-    rate = 1j * whirl[0] * sc.omega_ref * z
-    start = np.concatenate(
-        [np.column_stack([z.real, z.imag]).ravel(), np.column_stack([rate.real, rate.imag]).ravel()]
-    )
+    start, omega = free_whirl_state(system, 1300.0)
     run = simulate(system, omega, revolutions=600, steady_revolutions=20, initial_state=start)
     assert run.regime == "synchronous"
     shown = np.interp(omega, speeds, afc.run_down.rotor_amplitude)
@@ -232,18 +239,22 @@ def test_grid_values_converge_with_the_continuation_step(preset, monkeypatch):
 
 def test_growth_rates_say_how_fast_the_whirl_develops():
     # the unstable synchronous orbit of the rigidly mounted rotor beyond its Hopf point: its
-    # growth rate is the largest real part of its rotating-frame eigenvalues, computed here
-    # independently from the rotating-frame matrix at the branch's own orbits
+    # growth rate is the largest real part of its rotating-frame eigenvalues, assembled in the
+    # test from film_coefficients (test_circular.rotating_eigenvalues, written for the same
+    # bearing and oil as the paper presets'); 1e-9 relative: two assemblies of one matrix
     speeds = RIGID.speed.speeds()
     afc = vertical_afc(RIGID.system, speeds)
     sync = next(b for b in afc.branches if b.kind == "synchronous")
-    lam = np.linalg.eigvals(
-        rotating_state_matrix(RIGID.system, sync.eccentricity_ratio, sync.speeds, sync.speeds)
-    )
-    assert_allclose(sync.growth_rate, lam.real.max(axis=1), rtol=1e-12, atol=1e-9)
+    assert (RIGID.system.bearing, RIGID.system.viscosity) == (BEARING, MU)
+    largest = [
+        rotating_eigenvalues(RIGID.system, eps, w, w).real.max()
+        for eps, w in zip(sync.eccentricity_ratio, sync.speeds, strict=True)
+    ]
+    assert_allclose(sync.growth_rate, largest, rtol=1e-9, atol=1e-9)
     assert np.all((sync.growth_rate > 0) == ~sync.stable)
     unstable = np.flatnonzero(~sync.stable)
-    assert unstable.size and np.all(e_folding_time(sync.growth_rate)[unstable] > 0)
+    assert unstable.size
+    assert_allclose(e_folding_time(sync.growth_rate)[unstable], 1.0 / sync.growth_rate[unstable])
     assert np.all(np.isnan(e_folding_time(sync.growth_rate)[sync.stable]))
 
 
