@@ -16,7 +16,6 @@ import numpy as np
 from pydantic import BaseModel
 
 from rjcalc import characteristic, oils, presets, transient, validity
-from rjcalc.characteristic.loaded import HYSTERESIS_PROBES
 from rjcalc.linear import equilibrium, stability
 from rjcalc.validity import near_contact_warning, shaft_range_warning, unsettled_warning
 
@@ -132,14 +131,16 @@ def hbm_work_factor(request: AfcRequest) -> float:
 
 
 def hbm_whirl_cost(request: AfcRequest) -> float:
-    """Upper bound of the time integration beyond the onset (charged up front: whether the
-    orbit is unstable is known only afterwards): run-up and run-down samples plus the run-down's
-    hysteresis probes (:mod:`rjcalc.characteristic.loaded`)."""
-    samples = request.hbm.whirl_samples
-    if samples == 0:
+    """Upper bound of the self-excited part (charged up front: whether the orbit is unstable
+    is known only afterwards): the whirl-torus search, plus the settled time integrations
+    where no stable state is found, at most ``whirl_samples`` per sweep of at most
+    ``whirl_revolutions`` each (:mod:`rjcalc.characteristic.loaded`); nothing for
+    ``whirl_samples = 0`` (no search)."""
+    runs = TRANSIENT_SWEEPS * request.hbm.whirl_samples
+    if runs == 0:  # no self-excited search at all
         return 0.0
-    runs = TRANSIENT_SWEEPS * samples + HYSTERESIS_PROBES
-    return TRANSIENT_COST_PER_REVOLUTION * request.hbm.whirl_revolutions * runs
+    integration = TRANSIENT_COST_PER_REVOLUTION * request.hbm.whirl_revolutions * runs
+    return EXACT_WHIRL_SEARCH_COST + integration
 
 
 def afc_options(request: AfcRequest) -> characteristic.AfcOptions:

@@ -42,7 +42,7 @@ class TransientOptions(StrictModel):
 
 
 class HbmOptions(StrictModel):
-    """Truncation of method=hbm, and the time integration beyond its onset."""
+    """Truncation of method=hbm, and its time integration where no stable state is found."""
 
     harmonics: int | None = Field(
         None,
@@ -57,11 +57,16 @@ class HbmOptions(StrictModel):
         3,
         ge=0,
         le=16,
-        description="Speeds integrated in time, per sweep direction, where the synchronous orbit "
-        "is unstable (the self-excited motion no periodic method represents); 0: none",
+        description="Speeds per sweep direction integrated in time to a settled state where "
+        "neither the synchronous orbit nor a whirl torus is stable (each also seeds the search "
+        "for the family through it); 0: no self-excited search at all (the synchronous orbit "
+        "only, no state where it is unstable)",
     )
     whirl_revolutions: Integer = Field(
-        60, ge=20, le=2000, description="Revolutions simulated at each of those speeds"
+        4000,
+        ge=20,
+        le=20000,
+        description="Most revolutions of each of those time integrations (it stops when settled)",
     )
 
 

@@ -1,4 +1,4 @@
-"""Complete AFC of a loaded rotor: harmonic balance, then time integration beyond the onset.
+"""Complete AFC of a loaded rotor: harmonic balance of the synchronous orbit and of the whip.
 
 References: the linear threshold of :mod:`rjcalc.stability` (eigenvalues of the linearisation,
 an independent method) for the onset, and the classic oil-whip picture (Newkirk & Taylor 1925;
@@ -27,7 +27,7 @@ def whip():
     return (
         system,
         speeds,
-        loaded_afc(system, speeds, whirl_samples=4, revolutions=60, steady_revolutions=15),
+        loaded_afc(system, speeds),
     )
 
 
@@ -44,7 +44,7 @@ def test_whip_locks_onto_the_first_natural_frequency(whip):
     system, speeds, afc = whip
     omega_n = math.sqrt(system.rotor.shaft_stiffness / system.rotor.mass)  # rigid bearings
     up = afc.run_up
-    deep = (up.regime == "self_excited") & (up.speeds > 2.2 * omega_n)
+    deep = up.excited & (up.speeds > 2.2 * omega_n)
     assert deep.sum() >= 2
     # whirl frequency = ratio x spin stays at omega_n (the film's flexibility lowers it by ~1 %,
     # measured 0.6 %): 3 % band, while the spin changes by tens of percent

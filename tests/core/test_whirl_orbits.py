@@ -203,7 +203,7 @@ def test_grid_values_converge_with_the_continuation_step(preset, monkeypatch):
     # which is not interpolation error. The truncation is held at 6 harmonics in both (adapted,
     # the two could settle on different H, whose amplitudes differ by up to the 1e-3 of the
     # truncation criterion: a different error)
-    monkeypatch.setattr(whirl_orbits, "MOST_HARMONICS", whirl_orbits.START_HARMONICS)
+    monkeypatch.setattr(RotatingBalance, "most_harmonics", whirl_orbits.START_HARMONICS)
     speeds = preset.speed.speeds()
     coarse = vertical_afc(preset.system, speeds)
     monkeypatch.setattr(whirl_orbits, "SPEED_PIECES", 4 * whirl_orbits.SPEED_PIECES)

@@ -148,19 +148,19 @@ def test_auto_is_hbm_for_horizontal_and_matches_core(client: TestClient) -> None
         _speeds(),
         whirl_samples=options.whirl_samples,
         revolutions=options.whirl_revolutions,
-        steady_revolutions=options.whirl_revolutions // 4,
     )
     for got, want in zip(body["branches"], core.branches, strict=True):
         _assert_branch_equal(got, want)
     assert [e["speed_rpm"] for e in body["events"]] == pytest.approx(
         [e.speed * 60 / (2 * np.pi) for e in core.events], rel=1e-14
     )
-    # beyond the onset the run-up shows the time-integrated self-excited motion, inside a zone
+    # beyond the onset the run-up shows the whirl (self-excited, or near contact where its
+    # eccentricity passes 0.9), inside a zone; below it the synchronous orbit
     assert body["onset_rpm"] == pytest.approx(core.onset * 60 / (2 * np.pi), rel=1e-14)
     up = body["run_up"]
     assert "self_excited" in up["regime"]
     for v, r in zip(up["speed_rpm"], up["regime"], strict=True):
-        if r == "self_excited":
+        if r != "synchronous":
             assert any(z["start_rpm"] - 1e-6 <= v <= z["end_rpm"] + 1e-6 for z in body["zones"])
         else:
             assert v < body["onset_rpm"]
@@ -236,7 +236,10 @@ def test_hbm_fixed_truncation_matches_core(client: TestClient) -> None:
     body = client.post("/v1/afc", json=request).json()
     speeds = np.asarray(rpm_to_rad_s(np.linspace(500.0, 20000.0, 20)))
     core = balance.hbm_afc(SystemIn.model_validate(HORIZONTAL_RIGID).to_core(), speeds, harmonics=2)
-    for got, want in zip(body["branches"], core.branches, strict=True):
+    # the synchronous branches come first; the whirl families traced beyond the onset follow
+    synchronous = body["branches"][: len(core.branches)]
+    assert all(b["kind"] == "synchronous" for b in synchronous)
+    for got, want in zip(synchronous, core.branches, strict=True):
         _assert_branch_equal(got, want)
     assert any("2 harmonics" in note for note in body["notes"])
 
@@ -252,11 +255,13 @@ def test_hbm_cost_grows_with_the_truncation() -> None:
     small = big.model_copy(update={"hbm": big.hbm.model_copy(update={"harmonics": 3})})
     assert analyses.afc_cost(big) == pytest.approx(8.0 * 64 * 9 * 400)
     assert analyses.afc_cost(big) / analyses.afc_cost(small) == pytest.approx(64.0)
-    # the time integration beyond the onset is charged on top, as an upper bound
+    # the whirl search and the time integration where no stable state is found are charged on
+    # top, as an upper bound
     whirl = big.model_copy(update={"hbm": big.hbm.model_copy(update={"whirl_samples": 3})})
-    runs = 2 * 3 + loaded.HYSTERESIS_PROBES
+    runs = 2 * 3
     assert analyses.afc_cost(whirl) - analyses.afc_cost(big) == pytest.approx(
-        analyses.TRANSIENT_COST_PER_REVOLUTION * whirl.hbm.whirl_revolutions * runs
+        analyses.EXACT_WHIRL_SEARCH_COST
+        + analyses.TRANSIENT_COST_PER_REVOLUTION * whirl.hbm.whirl_revolutions * runs
     )
 
 

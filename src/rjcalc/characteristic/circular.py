@@ -8,17 +8,12 @@ events, and hands them to the common run-up/run-down and zone builder.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from ..branches import AfcBranch
 from ..continuation.grid import describe_lam, vector_newton
 from ..errors import RjcalcError
-from ..film.forces import NEAR_CONTACT_ECCENTRICITY
 from ..linear.rotating import (
     COMPLEX_TOL,
-    STABILITY_TOL,
     eigenvalues,
     fixed_frame_frequency,
     is_stable,
@@ -40,7 +35,8 @@ from .circular_orbits import (
     synchronous_residual,
     traced_curve,
 )
-from .result import AfcResult, Event, Run, build_zones, onset_and_extinction
+from .result import AfcResult, Event, build_zones, onset_and_extinction
+from .walk import OrbitBranch, family_branch, sweep_response, walk
 from .whirl import whirl_curves
 from .whirl_orbits import (
     SPEED_PIECES,
@@ -57,37 +53,6 @@ NOTES = (
 )
 #: What it says of a rotor without unbalance, whose self-excited orbit is the free whirl.
 FREE_WHIRL_NOTE = "self-excited orbits: the free circular whirl (no unbalance), exact"
-
-# --- results ------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class OrbitBranch(AfcBranch):
-    """One branch of circular orbits (:class:`.result.AfcBranch`), columnar, in
-    arclength order (speeds turn back at folds).
-
-    kind: ``"synchronous"`` (unbalance orbit, whirl at the spin speed) or ``"whirl"`` (free
-    circular whirl, no unbalance). speeds [rad/s]; rotor_amplitude (disk), journal_amplitude
-    (journal, absolute), support_amplitude (sleeve) [m]: orbit radii; eccentricity_ratio
-    ``|z_j - z_s|/C``; whirl_ratio: whirl frequency / spin speed (1 for synchronous); stable:
-    no rotating-frame eigenvalue with positive real part; fold: refined fold points; grid:
-    index of the requested speed (-1 for a fold or an end point off the grid); segment: the
-    piece between folds; growth_rate (of :class:`.result.AfcBranch`): rotating-frame eigenvalues
-    of a circular orbit, Floquet exponents of a whirl with unbalance, the neutral phase mode
-    dropped. All (P,). status/message: how the continuation ended
-    (0 end of the range, 2 stopped by the near-contact/centre guard, -1 failed); wall_ends:
-    the points where the branch stopped at the eccentricity limit.
-
-    kind ``"whirl"`` is whirl with unbalance (:mod:`.whirl_orbits`) for a rotor with
-    unbalance, the free circular whirl (:mod:`.whirl`) without.
-    """
-
-    fold: np.ndarray
-    grid: np.ndarray
-    segment: np.ndarray
-    status: int
-    message: str
-    wall_ends: tuple[int, ...] = ()
 
 
 def _amplitudes(sc: Scaled, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -130,27 +95,6 @@ def _orbit_branch(sc: Scaled, curve: Curve, kind: str) -> tuple[OrbitBranch, np.
         message=describe_lam(curve.message, lambda s: speed_text(s / SPEED_STRETCH * sc.omega_ref)),
     )
     return branch, lam
-
-
-def _family_branch(family: WhirlFamily) -> OrbitBranch:
-    """A whirl-with-unbalance family (:mod:`.whirl_orbits`) as a branch."""
-    return OrbitBranch(
-        "whirl",
-        family.speeds,
-        family.rotor_amplitude,
-        family.journal_amplitude,
-        family.support_amplitude,
-        family.eccentricity_ratio,
-        family.whirl_ratio,
-        family.growth_rate <= STABILITY_TOL * family.speeds,
-        fold=family.fold,
-        grid=family.grid,
-        segment=family.segment,
-        growth_rate=family.growth_rate,
-        status=family.status,
-        message=family.message,
-        wall_ends=family.wall_ends,
-    )
 
 
 def _crossing_rates(
@@ -225,128 +169,6 @@ def _hopf_events(sc: Scaled, curve: Curve, lam: np.ndarray, index: int) -> list[
     return events
 
 
-# --- run-up, run-down, zones ---------------------------------------------------------------------
-
-
-#: a (branch, point) pair: point ``point`` of ``branches[branch]``
-_Option = tuple[int, int]
-
-
-def _options(branches: list[OrbitBranch], kind: str, n_speeds: int) -> list[list[tuple[int, int]]]:
-    """For each requested speed, the (branch, point) pairs of that kind at that speed."""
-    opts: list[list[tuple[int, int]]] = [[] for _ in range(n_speeds)]
-    for b, br in enumerate(branches):
-        if br.kind == kind:
-            for j in np.flatnonzero(br.grid >= 0):
-                opts[br.grid[j]].append((b, int(j)))
-    return opts
-
-
-def _continuing(
-    branches: list[OrbitBranch], options: list[_Option], current: _Option | None
-) -> _Option | None:
-    """The option on the same branch and segment as ``current``, or None."""
-    if current is None:
-        return None
-    b0, j0 = current
-    seg = branches[b0].segment[j0]
-    same = [o for o in options if o[0] == b0 and branches[b0].segment[o[1]] == seg]
-    return same[0] if same else None
-
-
-def _pick(
-    branches: list[OrbitBranch], options: list[_Option], current: _Option | None
-) -> _Option | None:
-    """The option continuing ``current``, else the nearest in eccentricity among the stable
-    ones (a jump), else among all; None if there is none."""
-    if not options:
-        return None
-    nxt = _continuing(branches, options, current)
-    if nxt is not None:
-        return nxt
-    pool = [o for o in options if branches[o[0]].stable[o[1]]] or options
-    eps0 = 0.0 if current is None else branches[current[0]].eccentricity_ratio[current[1]]
-    return min(pool, key=lambda o: abs(branches[o[0]].eccentricity_ratio[o[1]] - eps0))
-
-
-def _walk(
-    branches: list[OrbitBranch], order: np.ndarray, speeds: np.ndarray
-) -> tuple[list[_Option | None], np.ndarray]:
-    """Follow the slow sweep through the speeds in ``order``: (shown (S,) of (branch, point),
-    self-excited (S,) bool).
-
-    Synchronous while its orbit is stable (jumping at folds); when it loses stability the
-    whirl takes over: the stable whirl orbit nearest in eccentricity to the orbit left (by
-    continuity: the small orbit of a supercritical Hopf point, the large one where it is
-    subcritical); the whirl stays while its branch continues stable, even where the
-    synchronous orbit is stable again (hysteresis). Where no stable orbit exists, the nearest
-    point where a whirl branch met the eccentricity limit (the motion runs into the wall:
-    near contact), else the unstable synchronous orbit.
-    """
-    n_speeds = speeds.size
-    sync = _options(branches, "synchronous", n_speeds)
-    whirl = _options(branches, "whirl", n_speeds)
-    walls = [(b, j) for b, br in enumerate(branches) for j in br.wall_ends]
-    shown: list[_Option | None] = [None] * n_speeds
-    excited = np.zeros(n_speeds, bool)
-    cur_sync: _Option | None = None
-    cur_whirl: _Option | None = None
-    last: _Option | None = None
-    for i in order:
-        nxt = _continuing(branches, whirl[i], cur_whirl)
-        cur_sync = _pick(branches, sync[i], cur_sync)
-        if nxt is not None and branches[nxt[0]].stable[nxt[1]]:
-            cur_whirl, shown[i], excited[i] = nxt, nxt, True
-        elif cur_sync is not None and branches[cur_sync[0]].stable[cur_sync[1]]:
-            cur_whirl, shown[i] = None, cur_sync
-        else:
-            stable_whirl = [o for o in whirl[i] if branches[o[0]].stable[o[1]]]
-            excited[i] = True
-            eps0 = 0.0 if last is None else branches[last[0]].eccentricity_ratio[last[1]]
-            cur_whirl = min(
-                stable_whirl,
-                key=lambda o: abs(branches[o[0]].eccentricity_ratio[o[1]] - eps0),
-                default=None,
-            )
-            wall = min(
-                walls, key=lambda o: abs(branches[o[0]].speeds[o[1]] - speeds[i]), default=None
-            )
-            shown[i] = cur_whirl or wall or cur_sync
-        last = shown[i] if shown[i] is not None else last
-    return shown, excited
-
-
-def _response(
-    branches: list[OrbitBranch],
-    speeds: np.ndarray,
-    shown: list[_Option | None],
-    excited: np.ndarray,
-) -> Run:
-    """Columnar :class:`Run` of the points shown; NaN amplitudes where none exists; the whirl
-    floor of a point on a whirl branch is the lowest speed of its piece between folds."""
-    fields = (
-        "rotor_amplitude",
-        "journal_amplitude",
-        "support_amplitude",
-        "eccentricity_ratio",
-        "whirl_ratio",
-    )
-    cols = {f: np.full(len(speeds), np.nan) for f in fields}
-    floor = np.full(len(speeds), np.nan)
-    for b, br in enumerate(branches):
-        at = [(i, pt[1]) for i, pt in enumerate(shown) if pt is not None and pt[0] == b]
-        if at:
-            i, j = np.array(at).T
-            for f in fields:
-                cols[f][i] = getattr(br, f)[j]
-            if br.kind == "whirl":
-                lowest = {g: np.min(br.speeds[br.segment == g]) for g in np.unique(br.segment[j])}
-                floor[i] = [lowest[g] for g in br.segment[j]]
-    regime = np.where(excited, "self_excited", "synchronous").astype(object)
-    regime[~(cols["eccentricity_ratio"] < NEAR_CONTACT_ECCENTRICITY)] = "near_contact"
-    return Run(speeds, regime=regime, self_excited=excited, whirl_floor=floor, **cols)
-
-
 def _whirl_branches(
     sc: Scaled, sync: list[Curve], events: list[Event], speeds: np.ndarray
 ) -> tuple[list[OrbitBranch], list[str]]:
@@ -392,7 +214,7 @@ def _whirl_branches(
             quenched.append(curve)
     notes = _whirl_notes(sc, families, quenched)
     notes += [f"a self-excited search failed ({reason})" for reason in failed]
-    return [_family_branch(f) for f in families], notes
+    return [family_branch(f) for f in families], notes
 
 
 def _whirl_notes(sc: Scaled, families: list[WhirlFamily], quenched: list[Curve]) -> list[str]:
@@ -456,10 +278,10 @@ def vertical_afc(system: System, speeds: np.ndarray) -> AfcResult:
         events += [Event("fold", float(s), len(branches)) for s in br.speeds[br.fold]]
         branches.append(br)
     events.sort(key=lambda e: e.speed)
-    up_shown, up_exc = _walk(branches, np.arange(len(speeds)), speeds)
-    down_shown, down_exc = _walk(branches, np.arange(len(speeds))[::-1], speeds)
-    run_up = _response(branches, speeds, up_shown, up_exc)
-    run_down = _response(branches, speeds, down_shown, down_exc)
+    up_shown, up_exc = walk(branches, np.arange(len(speeds)), speeds)
+    down_shown, down_exc = walk(branches, np.arange(len(speeds))[::-1], speeds)
+    run_up = sweep_response(branches, speeds, up_shown, up_exc)
+    run_down = sweep_response(branches, speeds, down_shown, down_exc)
     zones = build_zones(run_up, run_down, events)
     onset, extinction = onset_and_extinction(zones)
     # a whirl branch ending on the centre is a complete branch; contact and failures are not

@@ -1,23 +1,23 @@
 """Complete amplitude–frequency characteristic of a loaded (horizontal) rotor.
 
-Harmonic balance (:func:`rjcalc.hbm.hbm_afc`) gives the synchronous unbalance orbit and its
-Floquet stability over the whole range, through folds. Where that orbit is unstable (beyond a
-Neimark–Sacker point: oil whirl / oil whip) the machine shows a quasi-periodic motion that no
-periodic method represents; there the response comes from time integration of the full
-equations (:func:`rjcalc.transient.stepped_run`), run up and run down through a sample of the
-requested speeds so that a whirl persisting below its onset on run-down (hysteresis) is seen
-(docs/methods.md; issue 3 item 4).
+Every state is computed, none sampled (docs/methods.md §5):
 
-What a user sees (``run_up``/``run_down``, :class:`.result.Run`):
-
-* on a stable part of the synchronous branch, its orbit at the requested speeds (harmonics
-  interpolated between continuation points, then corrected by Newton's method: exact HBM);
-  at a fold the run-up stays on the first branch segment that covers the speed and the
-  run-down on the last one, i.e. each jumps where its segment ends;
-* on an unstable part, the steady amplitudes of the transient sweep at the sampled speeds
-  (:data:`WHIRL_SAMPLES` at most per sweep; the speeds in between are not reported).
-
-The run-down also probes :data:`HYSTERESIS_PROBES` requested speeds below the lowest onset.
+* **synchronous orbit** by harmonic balance (:func:`rjcalc.hbm.hbm_afc`), continued through
+  folds, stability by Hill's method; at the requested speeds its harmonics are interpolated
+  between continuation points and corrected by Newton's method (exact HBM);
+* **whirl and whip** beyond each Neimark–Sacker point: the quasi-periodic tori of
+  two-frequency harmonic balance (:mod:`.whirl_tori`), traced through folds and across the
+  wall, stability by the quasi-periodic Hill method;
+* **the whirl locked at half the spin** beyond each period-doubling point: period-2 orbits
+  (:func:`.seeded.period_doubled_family`);
+* **run-up and run-down** follow them by continuity (:func:`.walk.walk`): synchronous while
+  stable, the stable whirl nearest in eccentricity when it is lost, the whirl kept while it
+  stays stable (hysteresis), the nearest wall end where the motion runs into the wall;
+* **where a sweep still shows no stable state**: first the whirl torus carried from the
+  unloaded twin (:func:`.whirl_tori.unloaded_twin_start`), then, at up to ``whirl_samples``
+  speeds per sweep, time integration to a settled state (:func:`rjcalc.transient.settle`)
+  whose motion seeds a family (:mod:`.seeded`) or, failing that, gives that speed its values.
+  The notes say which method produced which states.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..branches import AfcBranch
-from ..errors import InputError
+from ..errors import InputError, RjcalcError
 from ..hbm.aft import FourierBasis, orbit_measures
 from ..hbm.balance import (
     HarmonicBalance,
@@ -39,31 +39,42 @@ from ..hbm.balance import (
     newton,
     reference_force,
 )
-from ..model import System
-from ..transient.runs import SteppedRun, stepped_run
+from ..model import System, speed_text
+from ..transient.integrate import TransientResult
+from ..transient.settled import SettledRun, settle
 from .result import AfcResult, Event, Run, build_zones, onset_and_extinction
+from .seeded import period_doubled_family, periodic_family, torus_family
+from .walk import OrbitBranch, family_branch, sweep_response, walk
+from .whirl_orbits import START_HARMONICS, WhirlFamily, traced_family
+from .whirl_tori import torus_families, torus_problem, unloaded_twin_start
 
-#: Largest number of speeds integrated in time per sweep direction in unstable regions.
-WHIRL_SAMPLES = 8
-#: Requested speeds below the lowest onset probed on run-down for a persisting whirl.
-HYSTERESIS_PROBES = 3
+#: Largest number of speeds per sweep integrated in time (to a settled state) where no stable
+#: orbit or torus is found.
+WHIRL_SAMPLES = 3
+#: What ``whirl_samples = 0`` gives.
+NO_SEARCH_NOTE = (
+    "whirl_samples = 0: the synchronous orbit only, no search for self-excited states; where "
+    "it is unstable no state is shown"
+)
 #: Relative tolerance at which a branch end point counts as covering a requested speed.
 GRID_RTOL = 1e-9
-#: Default transient run per speed (revolutions, analysed last revolutions).
-REVOLUTIONS = 80
-STEADY_REVOLUTIONS = 20
+#: Default cap of revolutions of each of those time integrations ...
+REVOLUTIONS = 4000
+#: ... integrated in chunks of this many (fewer when the cap is smaller) until settled.
+SETTLE_CHUNK = 50
+MIN_REVOLUTIONS = 20
+_MEASURES = ("rotor_amplitude", "journal_amplitude", "support_amplitude", "eccentricity_ratio")
 
 
 @dataclass(frozen=True)
 class LoadedDetails:
     """What the loaded-rotor AFC computed besides its :class:`.result.AfcResult`:
     hbm: the harmonic-balance result (harmonics, samples, truncation change, its events with
-    their whirl frequencies); up / down: the transient runs beyond the onset (None when nothing
-    is unstable or no speed was integrated)."""
+    their whirl frequencies); tori: the whirl/whip families born at its Neimark–Sacker
+    points."""
 
     hbm: HbmAfc
-    up: SteppedRun | None
-    down: SteppedRun | None
+    tori: tuple[WhirlFamily, ...]
 
 
 def _segments(speeds: np.ndarray) -> list[slice]:
@@ -139,90 +150,278 @@ def _correct(
         out[name][i] = m[key][0]
 
 
-def _sync_response(
-    hbm: HbmAfc, speeds: np.ndarray, last: bool, problem: HarmonicBalance
-) -> dict[str, np.ndarray]:
-    """The synchronous response at ``speeds`` from the first branch that covers each."""
-    merged: dict[str, np.ndarray] | None = None
-    for branch in hbm.branches:
-        vals = _on_branch(branch, speeds, last, problem)
-        if merged is None:
-            merged = vals
-            continue
-        free = np.isnan(merged["rotor_amplitude"])
-        for k, v in vals.items():
-            merged[k][free] = v[free]
-    if merged is None:
-        nan = np.full(speeds.size, np.nan)
-        merged = {
-            k: nan.copy()
-            for k in (
-                "rotor_amplitude",
-                "journal_amplitude",
-                "support_amplitude",
-                "eccentricity_ratio",
+def _grid_branches(
+    branches: list[HbmBranch], speeds: npt.NDArray[np.float64], problem: HarmonicBalance
+) -> list[OrbitBranch]:
+    """Each harmonic-balance branch (solved by ``problem``) on the requested speeds
+    (:func:`_on_branch`, orbits corrected by Newton's method): its pieces between folds in
+    arclength order, each piece's covered speeds in its direction, as an
+    :class:`.walk.OrbitBranch` of the same kind and whirl ratio for :func:`.walk.walk`."""
+    out = []
+    for branch in branches:
+        columns: dict[str, list[npt.NDArray[np.generic]]] = {
+            k: [] for k in (*_MEASURES, "stable", "grid", "segment", "growth_rate")
+        }
+        for number, seg in enumerate(_segments(branch.speeds)):
+            w = branch.speeds[seg]
+            order = np.argsort(w)
+            inside = np.flatnonzero(
+                (speeds >= w[order[0]] * (1.0 - GRID_RTOL))
+                & (speeds <= w[order[-1]] * (1.0 + GRID_RTOL))
             )
-        }
-        merged["stable"] = np.zeros(speeds.size, bool)
-    return merged
+            if w[-1] < w[0]:
+                inside = inside[::-1]
+            piece = _piece(branch, seg, speeds[inside], problem)
+            for key in (*_MEASURES, "stable", "growth_rate"):
+                columns[key].append(piece[key])
+            columns["grid"].append(inside)
+            columns["segment"].append(np.full(inside.size, number))
+        merged = {k: np.concatenate(v) if v else np.zeros(0) for k, v in columns.items()}
+        grid = merged["grid"].astype(int)
+        out.append(
+            OrbitBranch(
+                branch.kind,
+                speeds[grid],
+                merged["rotor_amplitude"],
+                merged["journal_amplitude"],
+                merged["support_amplitude"],
+                merged["eccentricity_ratio"],
+                np.full(grid.size, branch.whirl_ratio[0] if branch.whirl_ratio.size else 1.0),
+                merged["stable"].astype(bool),
+                fold=np.zeros(grid.size, bool),
+                grid=grid,
+                segment=merged["segment"].astype(int),
+                growth_rate=merged["growth_rate"],
+                status=0,
+                message="",
+            )
+        )
+    return out
 
 
-def _sample(speeds: np.ndarray, count: int) -> np.ndarray:
-    """At most ``count`` of ``speeds`` (sorted), evenly spread, ends included."""
-    if speeds.size <= count:
-        return speeds
-    sample: np.ndarray = speeds[
-        np.unique(np.linspace(0, speeds.size - 1, count).round().astype(int))
+def _piece(
+    branch: HbmBranch, seg: slice, at: npt.NDArray[np.float64], problem: HarmonicBalance
+) -> dict[str, npt.NDArray[np.float64]]:
+    """Measures, growth rate and stability of the piece ``seg`` of ``branch`` at the speeds
+    ``at`` (:func:`_on_branch` on that piece alone)."""
+    piece = HbmBranch(
+        kind=branch.kind,
+        speeds=branch.speeds[seg],
+        rotor_amplitude=branch.rotor_amplitude[seg],
+        journal_amplitude=branch.journal_amplitude[seg],
+        support_amplitude=branch.support_amplitude[seg],
+        eccentricity_ratio=branch.eccentricity_ratio[seg],
+        whirl_ratio=branch.whirl_ratio[seg],
+        stable=branch.stable[seg],
+        growth_rate=branch.growth_rate[seg],
+        coefficients=branch.coefficients[seg],
+    )
+    values = _on_branch(piece, at, last=False, problem=problem)
+    w = piece.speeds
+    order = np.argsort(w)
+    values["growth_rate"] = np.interp(at, w[order], piece.growth_rate[order])
+    return values
+
+
+def _unresolved(
+    branches: list[OrbitBranch], shown: list[tuple[int, int] | None], excited: npt.NDArray[np.bool_]
+) -> npt.NDArray[np.bool_]:
+    """Speeds at which a sweep shows no stable state: nothing, or an unstable orbit that is
+    not a wall end (the walk's last resort)."""
+    out = np.zeros(len(shown), bool)
+    for i, point in enumerate(shown):
+        if point is None:
+            out[i] = True
+            continue
+        branch = branches[point[0]]
+        out[i] = excited[i] and not branch.stable[point[1]] and point[1] not in branch.wall_ends
+    return out
+
+
+@dataclass
+class _Sweep:
+    """One sweep's walk through the branches, its seeds and its direct integrations."""
+
+    direction: str
+    order: npt.NDArray[np.int_]
+    shown: list[tuple[int, int] | None]
+    excited: npt.NDArray[np.bool_]
+    integrated: dict[int, TransientResult]
+
+
+def _seed(
+    system: System, run: SettledRun, speeds: npt.NDArray[np.float64]
+) -> tuple[list[AfcBranch], list[OrbitBranch], str] | None:
+    """The family through a settled motion (:mod:`.seeded`): its reported branches, its
+    branches on the grid and a note; None if none is found."""
+    result = run.result
+    if run.kind == "periodic":
+        found = periodic_family(system, result, run.period_revolutions, speeds)
+        if found is None:
+            return None
+        branch, problem, change = found
+        what = "synchronous orbit" if problem.period == 1 else f"period-{problem.period} whirl"
+        note = (
+            f"{what} found by time integration at {speed_text(result.speed)}, continued by "
+            f"harmonic balance ({problem.basis.harmonics} harmonics of omega/{problem.period}; "
+            f"doubling them changes the amplitudes by {change:.2g}), stability by Hill's method"
+        )
+        return [branch], _grid_branches([branch], speeds, problem), note
+    if run.kind == "quasi_periodic":
+        family = torus_family(system, result, speeds)
+        if family is None:
+            return None
+        note = (
+            f"whirl torus found by time integration at {speed_text(result.speed)}, traced by "
+            "two-frequency harmonic balance"
+        )
+        return [family_branch(family)], [family_branch(family)], note
+    return None
+
+
+def _period_doubled(
+    system: System,
+    hbm: HbmAfc,
+    speeds: npt.NDArray[np.float64],
+    branches: list[OrbitBranch],
+    reported: list[AfcBranch],
+) -> list[str]:
+    """The period-2 families born at the period-doubling points of ``hbm``
+    (:func:`.seeded.period_doubled_family`), added to ``branches`` (on the grid) and
+    ``reported``; notes on what was found."""
+    notes = []
+    for event in hbm.events:
+        if event.kind != "period_doubling":
+            continue
+        where = speed_text(event.speed)
+        try:
+            found = period_doubled_family(system, hbm, event.speed, speeds)
+        except (RjcalcError, np.linalg.LinAlgError) as exc:
+            notes.append(f"the search from the period doubling at {where} failed ({exc})")
+            continue
+        if found is None:
+            notes.append(f"no period-2 orbit found from the period doubling at {where}")
+            continue
+        branch, problem, change = found
+        reported.append(branch)
+        branches += _grid_branches([branch], speeds, problem)
+        notes.append(
+            f"whirl locked at half the spin from the period doubling at {where}: period-2 "
+            f"orbits by harmonic balance ({problem.basis.harmonics} harmonics of omega/2; "
+            f"doubling them changes the amplitudes by {change:.2g}), stability by Hill's method"
+        )
+    return notes
+
+
+def _walked(branches: list[OrbitBranch], sweep: _Sweep, speeds: npt.NDArray[np.float64]) -> None:
+    sweep.shown, sweep.excited = walk(branches, sweep.order, speeds)
+
+
+def _from_twin(
+    system: System,
+    speeds: npt.NDArray[np.float64],
+    branches: list[OrbitBranch],
+    reported: list[AfcBranch],
+    sweeps: list[_Sweep],
+) -> list[str]:
+    """Where a sweep shows no stable state: the whirl torus carried from the unloaded twin
+    (:func:`.whirl_tori.unloaded_twin_start`) at the highest such speed, traced, added to
+    ``branches``/``reported`` and the sweeps walked again. Returns notes."""
+    todo = np.zeros(speeds.size, bool)
+    for sweep in sweeps:
+        todo |= _unresolved(branches, sweep.shown, sweep.excited)
+    if not todo.any():
+        return []
+    omega = float(speeds[np.flatnonzero(todo)[-1]])
+    try:
+        start = unloaded_twin_start(system, omega, speeds)
+        if start is None:
+            return [f"no whirl torus reached from the unloaded twin at {speed_text(omega)}"]
+        problem = torus_problem(system, START_HARMONICS, float(speeds[-1]))
+        family = traced_family(problem, *start, speeds)
+    except (RjcalcError, np.linalg.LinAlgError) as exc:
+        return [f"the whirl search from the unloaded twin failed ({exc})"]
+    if family is None:
+        return [f"the whirl torus from the unloaded twin at {speed_text(omega)} has no point"]
+    reported.append(family_branch(family))
+    branches.append(family_branch(family))
+    for sweep in sweeps:
+        _walked(branches, sweep, speeds)
+    return [
+        f"whirl torus carried from the unloaded twin's whirl at {speed_text(start[0])} by a "
+        f"homotopy in the static load (lattice order {family.harmonics}; doubling it changes "
+        f"the amplitudes by {family.truncation_change:.2g})"
     ]
-    return sample
 
 
-def _response(speeds: np.ndarray, sync: dict[str, np.ndarray], run: SteppedRun | None) -> Run:
-    """Stable synchronous points plus the transient points of ``run``, in ascending speed."""
-    keep = sync["stable"] & np.isfinite(sync["rotor_amplitude"])
+def _resolve(
+    system: System,
+    speeds: npt.NDArray[np.float64],
+    branches: list[OrbitBranch],
+    reported: list[AfcBranch],
+    sweeps: list[_Sweep],
+    samples: int,
+    revolutions: int,
+) -> list[str]:
+    """Settled time integrations where a sweep shows no stable state, at most ``samples`` per
+    sweep, each at the first such speed in sweep order: the family through each settled
+    motion is added to ``branches``/``reported`` and the sweeps walked again; a motion that
+    seeds none gives that speed its values directly. Returns notes."""
+    notes: list[str] = []
+    for sweep in sweeps:
+        for _ in range(samples):
+            todo = _unresolved(branches, sweep.shown, sweep.excited)
+            todo[list(sweep.integrated)] = False
+            pending = [int(i) for i in sweep.order if todo[i]]
+            if not pending:
+                break
+            i = pending[0]
+            chunk = min(SETTLE_CHUNK, revolutions)
+            run = settle(
+                system, float(speeds[i]), chunk_revolutions=chunk, max_revolutions=revolutions
+            )
+            seeded = _seed(system, run, speeds) if run.settled else None
+            if seeded is None:
+                sweep.integrated[i] = run.result
+                state = "settled" if run.settled else "not settled"
+                notes.append(
+                    f"{sweep.direction}: time integration at {speed_text(float(speeds[i]))} "
+                    f"({run.revolutions} revolutions, {state})"
+                )
+                continue
+            reported += seeded[0]
+            branches += seeded[1]
+            notes.append(seeded[2])
+            for other in sweeps:
+                _walked(branches, other, speeds)
+    return notes
+
+
+def _run(branches: list[OrbitBranch], speeds: npt.NDArray[np.float64], sweep: _Sweep) -> Run:
+    """The sweep's :class:`.result.Run`: the walk's points, the direct integrations over
+    them, and no amplitudes where no stable state was found."""
+    run = sweep_response(branches, speeds, sweep.shown, sweep.excited)
+    missing = _unresolved(branches, sweep.shown, sweep.excited)
     columns = {
-        "speeds": speeds[keep],
-        "rotor_amplitude": sync["rotor_amplitude"][keep],
-        "journal_amplitude": sync["journal_amplitude"][keep],
-        "support_amplitude": sync["support_amplitude"][keep],
-        "eccentricity_ratio": sync["eccentricity_ratio"][keep],
-        "whirl_ratio": np.ones(keep.sum()),
-        "regime": np.array(["synchronous"] * int(keep.sum()), dtype=object),
+        "rotor_amplitude": run.rotor_amplitude.copy(),
+        "journal_amplitude": run.journal_amplitude.copy(),
+        "support_amplitude": run.support_amplitude.copy(),
+        "eccentricity_ratio": run.eccentricity_ratio.copy(),
+        "whirl_ratio": run.whirl_ratio.copy(),
     }
-    if run is not None:
-        transient = {
-            "speeds": run.speed,
-            "rotor_amplitude": run.rotor_amplitude,
-            "journal_amplitude": run.journal_amplitude,
-            "support_amplitude": run.support_amplitude,
-            "eccentricity_ratio": run.max_eccentricity_ratio,
-            "whirl_ratio": np.where(run.regime == "self_excited", run.whirl_frequency_ratio, 1.0),
-            "regime": run.regime.astype(object),
-        }
-        # a transient point replaces the synchronous one at the same speed
-        dup = np.isin(columns["speeds"], run.speed)
-        columns = {k: np.concatenate([v[~dup], transient[k]]) for k, v in columns.items()}
-    order = np.argsort(columns["speeds"], kind="stable")
-    return Run(**{k: v[order] for k, v in columns.items()})
-
-
-def _whirl_branch(run: SteppedRun | None) -> AfcBranch | None:
-    if run is None:
-        return None
-    hit = run.regime == "self_excited"
-    if not hit.any():
-        return None
-    order = np.argsort(run.speed[hit])
-    return AfcBranch(
-        kind="whirl",
-        speeds=run.speed[hit][order],
-        rotor_amplitude=run.rotor_amplitude[hit][order],
-        journal_amplitude=run.journal_amplitude[hit][order],
-        support_amplitude=run.support_amplitude[hit][order],
-        eccentricity_ratio=run.max_eccentricity_ratio[hit][order],
-        whirl_ratio=run.whirl_frequency_ratio[hit][order],
-        stable=np.ones(int(hit.sum()), bool),
-        growth_rate=np.full(int(hit.sum()), np.nan),  # settled states: no exponents computed
+    regime, excited = run.regime.copy(), run.excited.copy()
+    for values in columns.values():
+        values[missing] = np.nan
+    for i, result in sweep.integrated.items():
+        columns["rotor_amplitude"][i] = result.rotor_amplitude
+        columns["journal_amplitude"][i] = result.journal_amplitude
+        columns["support_amplitude"][i] = result.support_amplitude
+        columns["eccentricity_ratio"][i] = result.max_eccentricity_ratio
+        whirling = result.regime == "self_excited"
+        columns["whirl_ratio"][i] = result.whirl_frequency_ratio if whirling else 1.0
+        regime[i], excited[i] = result.regime, result.regime != "synchronous"
+    return Run(
+        run.speeds, regime=regime, self_excited=excited, whirl_floor=run.whirl_floor, **columns
     )
 
 
@@ -234,77 +433,101 @@ def loaded_afc(
     samples: int | None = None,
     whirl_samples: int = WHIRL_SAMPLES,
     revolutions: int = REVOLUTIONS,
-    steady_revolutions: int = STEADY_REVOLUTIONS,
 ) -> AfcResult:
-    """AFC of a loaded rotor over ``speeds`` (S,) [rad/s]: HBM, plus time integration where the
-    synchronous orbit is unstable (module docstring). ``harmonics``/``samples`` go to
-    :func:`rjcalc.hbm.hbm_afc`; ``revolutions``/``steady_revolutions`` to the transient runs;
-    ``whirl_samples = 0`` skips them (harmonic balance only: unstable parts are then missing
-    from ``run_up``/``run_down``)."""
+    """AFC of a loaded rotor over ``speeds`` (S,) [rad/s] (module docstring).
+    ``harmonics``/``samples`` go to :func:`rjcalc.hbm.hbm_afc`; ``whirl_samples`` bounds the
+    speeds per sweep integrated in time where no stable state is found, ``revolutions`` the
+    revolutions of each; ``whirl_samples = 0`` searches no self-excited state at all (the
+    synchronous orbit only: where it is unstable there are no amplitudes)."""
     if not isinstance(whirl_samples, int) or whirl_samples < 0:
         raise InputError("whirl_samples", f"must be an integer >= 0, got {whirl_samples!r}")
+    if not isinstance(revolutions, int) or revolutions < MIN_REVOLUTIONS:
+        raise InputError("revolutions", f"must be an integer >= {MIN_REVOLUTIONS}")
     speeds = np.sort(np.asarray(speeds, dtype=float).ravel())
     hbm = hbm_afc(system, speeds, harmonics=harmonics, samples=samples)
     # the problem hbm_afc solved (same truncation and residual scale), to correct orbits
     problem = HarmonicBalance(
         system, FourierBasis(hbm.harmonics, hbm.samples), reference_force(system, speeds[-1])
     )
-    sync_up = _sync_response(hbm, speeds, last=False, problem=problem)
-    sync_down = _sync_response(hbm, speeds, last=True, problem=problem)
-    # unstable on the run-up path, or no periodic orbit at all (beyond a near-contact stop)
-    unstable = ~sync_up["stable"]
-    options = {"revolutions": revolutions, "steady_revolutions": steady_revolutions}
-    up = down = None
-    onset = None
-    if unstable.any():
-        # the stability change that precedes the first unstable grid speed
-        onsets = [e.speed for e in hbm.events if e.kind in ("neimark_sacker", "period_doubling")]
-        first = float(speeds[np.argmax(unstable)])
-        onset = max((w for w in onsets if w <= first * (1 + GRID_RTOL)), default=first)
-    if unstable.any() and whirl_samples > 0:
-        hot = _sample(speeds[unstable], whirl_samples)
-        up = stepped_run(system, hot, direction="up", **options)
-        below = speeds[(speeds < hot[0]) & ~unstable][-HYSTERESIS_PROBES:]
-        down = stepped_run(system, np.concatenate([below, hot]), direction="down", **options)
-    run_up = _response(speeds, sync_up, up)
-    run_down = _response(speeds, sync_down, down)
-    whirl = _whirl_branch(up)
-    branches = (*hbm.branches, *([whirl] if whirl is not None else []))
-    events = tuple(Event(e.kind, e.speed, 0, _ratio(e)) for e in hbm.events)
+    branches = _grid_branches(hbm.branches, speeds, problem)
+    search = whirl_samples > 0
+    tori, failed = torus_families(system, hbm, speeds) if search else ([], [])
+    branches += [family_branch(f) for f in tori]
+    reported: list[AfcBranch] = [*hbm.branches, *branches[len(hbm.branches) :]]
+    locked = _period_doubled(system, hbm, speeds, branches, reported) if search else []
+    index = np.arange(speeds.size)
+    sweeps = [_Sweep("run-up", index, [], np.zeros(0, bool), {})]
+    sweeps.append(_Sweep("run-down", index[::-1], [], np.zeros(0, bool), {}))
+    for sweep in sweeps:
+        _walked(branches, sweep, speeds)
+    twin = _from_twin(system, speeds, branches, reported, sweeps) if search else []
+    seeded = _resolve(system, speeds, branches, reported, sweeps, whirl_samples, revolutions)
+    if not search:
+        seeded.append(NO_SEARCH_NOTE)
+    run_up, run_down = (_run(branches, speeds, sweep) for sweep in sweeps)
+    events = [Event(e.kind, e.speed, 0, _ratio(e)) for e in hbm.events]
+    for k, f in enumerate(tori, start=len(hbm.branches)):
+        events += [Event("fold", float(w), k) for w in f.speeds[f.fold]]
+    events.sort(key=lambda e: e.speed)
     zones = build_zones(run_up, run_down, events)
-    zone_onset, zone_extinction = onset_and_extinction(zones)
-    message = (
-        hbm.message
-        if up is None or down is None
-        else (
-            f"{hbm.message}; beyond the onset: time integration at {up.speed.size} speeds "
-            f"(run-up) and {down.speed.size} (run-down), {revolutions} revolutions each"
-        )
-    )
-    change = "n/a" if hbm.truncation_change is None else f"{hbm.truncation_change:.2g}"
-    notes = (
-        f"harmonic balance with {hbm.harmonics} harmonics and {hbm.samples} AFT samples; "
-        f"doubling both changed the amplitudes by {change} (relative); stability by Hill's method",
-        "where the synchronous orbit is unstable the run-up/run-down show time integration of the "
-        f"full equations at up to {whirl_samples} speeds per sweep "
-        f"({revolutions} revolutions each); speeds in between are not reported",
-    )
+    onset, extinction = onset_and_extinction(zones)
+    if onset is None:  # no zone shown: the onset is still the stability change
+        onset = next((e.speed for e in hbm.events if e.kind == "neimark_sacker"), None)
+    missing = [
+        f"{sweep.direction}: no stable state found at {n} speeds (no amplitudes there)"
+        for sweep, run in zip(sweeps, (run_up, run_down), strict=True)
+        if (n := int(np.sum(np.isnan(run.rotor_amplitude))))
+    ]
     return AfcResult(
         method="hbm",
-        branches=branches,
-        events=events,
+        branches=tuple(reported),
+        events=tuple(events),
         run_up=run_up,
         run_down=run_down,
         zones=tuple(zones),
-        # where the run-up shows no self-excited motion (no time integration beyond the
-        # onset, or a whirl not yet grown there) the onset is still the stability change
-        onset=zone_onset if zone_onset is not None else onset,
-        extinction=zone_extinction,
-        notes=notes,
+        onset=onset,
+        extinction=extinction,
+        notes=(
+            _hbm_note(hbm),
+            *_torus_notes(tori, failed, hbm),
+            *locked,
+            *twin,
+            *seeded,
+            *missing,
+        ),
         status=hbm.status,
-        message=message,
-        details=LoadedDetails(hbm, up, down),
+        message=hbm.message,
+        details=LoadedDetails(hbm, tuple(tori)),
     )
+
+
+def _hbm_note(hbm: HbmAfc) -> str:
+    change = "n/a" if hbm.truncation_change is None else f"{hbm.truncation_change:.2g}"
+    return (
+        f"synchronous orbit: harmonic balance with {hbm.harmonics} harmonics and {hbm.samples} "
+        f"AFT samples; doubling both changed the amplitudes by {change} (relative); stability "
+        "by Hill's method"
+    )
+
+
+def _torus_notes(tori: list[WhirlFamily], failed: list[str], hbm: HbmAfc) -> list[str]:
+    """What the whirl search covered and found."""
+    if not any(e.kind == "neimark_sacker" for e in hbm.events):
+        return []
+    notes = [
+        "whirl/whip searched from every Neimark–Sacker point of the synchronous orbit, and "
+        "beyond each wall end of a family born there"
+    ]
+    if tori:
+        orders = "/".join(map(str, sorted({f.harmonics for f in tori})))
+        change = max(f.truncation_change for f in tori)
+        notes.append(
+            "whirl/whip: quasi-periodic tori by two-frequency harmonic balance (lattice order "
+            f"{orders}; doubling it changes the amplitudes by {change:.2g}), stability by the "
+            "quasi-periodic Hill method"
+        )
+    notes += [f"a whirl search failed ({reason})" for reason in failed]
+    return notes
 
 
 def _ratio(event: HbmEvent) -> float | None:

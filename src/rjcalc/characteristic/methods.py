@@ -41,9 +41,10 @@ AUTO = "auto"
 class AfcOptions:
     """Settings of the methods (each reads its own).
 
-    harmonics: HBM truncation (None: adaptive 3, 6, 12, 24); whirl_samples: speeds integrated
-    in time per sweep direction where the HBM orbit is unstable (0: none); whirl_revolutions:
-    revolutions of each (the last quarter analysed; the defaults are :func:`.loaded.loaded_afc`'s);
+    harmonics: HBM truncation (None: adaptive 3, 6, 12, 24); whirl_samples: speeds per sweep
+    integrated in time to a settled state where method hbm finds no stable orbit or torus (0:
+    none); whirl_revolutions: the cap of revolutions of each (the defaults are
+    :func:`.loaded.loaded_afc`'s);
     revolutions / steady_revolutions: per speed of ``method="transient"``.
     """
 
@@ -65,7 +66,6 @@ def _hbm(system: System, speeds: npt.NDArray[np.float64], options: AfcOptions) -
         harmonics=options.harmonics,
         whirl_samples=options.whirl_samples,
         revolutions=options.whirl_revolutions,
-        steady_revolutions=max(2, options.whirl_revolutions // 4),
     )
 
 

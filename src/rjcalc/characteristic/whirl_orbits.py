@@ -24,18 +24,20 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 import numpy.typing as npt
 from scipy.interpolate import PchipInterpolator
 
-from ..film.forces import ECCENTRICITY_LIMIT
+from ..errors import ContactError
 from ..hbm.aft import FourierBasis, default_samples
 from ..hbm.balance import (
-    NEWTON_MAX_ITER,
-    NEWTON_TOL,
     Sweep,
+    Truncated,
     adapted_harmonics,
+    bordered_newton,
+    joined,
     newton,
     reference_force,
     segment,
@@ -47,9 +49,6 @@ from ..model import System
 from .circular_orbits import Curve, Scaled, synchronous_phase
 
 START_HARMONICS = 3
-MOST_HARMONICS = 12
-#: Harmonics of the Hill matrix that decides stability (at most).
-HILL_MOST_HARMONICS = 6
 #: Continuation points of a family whose Floquet exponents are computed in a first pass.
 HILL_POINTS = 24
 #: Continuation step bound in speed: the range over this many pieces ...
@@ -83,6 +82,33 @@ START_RTOL = 1e-2
 _Float = npt.NDArray[np.float64]
 
 
+class WhirlProblem(Truncated[Any], Protocol):
+    """What tracing a family of self-excited orbits needs of its harmonic-balance problem:
+    the whirl with unbalance of a vertical rotor (:class:`rjcalc.hbm.rotating.RotatingBalance`,
+    periodic in the turning frame) or the whirl torus of a loaded one
+    (:class:`rjcalc.hbm.torus.TorusBalance`). Unknowns ``[coefficients, whirl frequency]``.
+
+    ``most_harmonics``: the adaptive truncation's limit; ``hill_harmonics``: the largest
+    truncation on which Hill's method decides stability."""
+
+    most_harmonics: ClassVar[int]
+    hill_harmonics: ClassVar[int]
+
+    @property
+    def omega_ref(self) -> float: ...
+
+    @property
+    def whirl_row(self) -> _Float: ...
+
+    def split(self, u: _Float) -> tuple[_Float, float]: ...
+
+    def oscillation(self, u: _Float) -> float: ...
+
+    def whirl_ratio(self, u: _Float, omega: float) -> float: ...
+
+    def floquet_exponents(self, u: _Float, omega: float) -> npt.NDArray[np.complex128]: ...
+
+
 @dataclass(frozen=True)
 class WhirlFamily:
     """A traced family of whirl-with-unbalance orbits on the requested speeds.
@@ -93,7 +119,8 @@ class WhirlFamily:
     (largest Floquet real part, phase mode dropped); grid: index of the requested speed (-1 at
     a fold); fold; segment (pieces between folds); wall_ends: the end points (0 and/or P-1)
     where the continuation stopped at the eccentricity limit; hopf_ends: speeds [rad/s] where
-    it shrank onto the synchronous orbit (its Hopf points). harmonics: the truncation;
+    it shrank onto the synchronous orbit (its Hopf points); wall_states: at each wall end, the
+    last orbit as ``(speed [rad/s], unknowns, heading in speed)``. harmonics: the truncation;
     truncation_change: relative change of the amplitudes when it is doubled; status/message
     of the continuation.
     """
@@ -114,9 +141,11 @@ class WhirlFamily:
     truncation_change: float
     status: int
     message: str
+    wall_states: tuple[tuple[float, _Float, float], ...] = ()
 
 
-def _problem(system: System, harmonics: int, omega_ref: float) -> RotatingBalance:
+def rotating_problem(system: System, harmonics: int, omega_ref: float) -> RotatingBalance:
+    """The turning-frame problem of ``system`` on ``harmonics`` (default samples)."""
     basis = FourierBasis(harmonics, default_samples(harmonics))
     return RotatingBalance(system, basis, reference_force(system, omega_ref), omega_ref)
 
@@ -159,7 +188,7 @@ def add_unbalance(problem: RotatingBalance, u_free: _Float, omega: float) -> _Fl
     return u
 
 
-def _is_whirl(problem: RotatingBalance, u: _Float, omega: float) -> bool:
+def _is_whirl(problem: WhirlProblem, u: _Float, omega: float) -> bool:
     """A genuine whirl: oscillating, with a turning-frame frequency away from 0."""
     frequency = problem.split(u)[1]
     return problem.oscillation(u) > OSCILLATION_MIN and abs(frequency) > FREQUENCY_MIN * omega
@@ -167,16 +196,16 @@ def _is_whirl(problem: RotatingBalance, u: _Float, omega: float) -> bool:
 
 @dataclass(frozen=True)
 class Ends:
-    """How a traced family ended: at the eccentricity limit (first end, last end), and the
-    speeds [rad/s] where it shrank onto the synchronous orbit (its Hopf points)."""
+    """How a traced family ended: at the eccentricity limit (first end, last end), the
+    speeds [rad/s] where it shrank onto the synchronous orbit (its Hopf points), and the
+    last orbit at each wall end (:attr:`WhirlFamily.wall_states`)."""
 
     wall: tuple[bool, bool]
     hopf: tuple[float, ...]
+    states: tuple[tuple[float, _Float, float], ...]
 
 
-def _trace(
-    problem: RotatingBalance, u0: _Float, start: float, speeds: _Float
-) -> tuple[Sweep, Ends]:
+def _trace(problem: WhirlProblem, u0: _Float, start: float, speeds: _Float) -> tuple[Sweep, Ends]:
     """Continue from ``u0`` at ``start`` down and up to the ends of ``speeds``; the two runs
     joined in arclength order (speed rising along the start's tangent), and how they ended."""
     unit = float(speeds[-1] - speeds[0]) / SPEED_PIECES
@@ -194,7 +223,7 @@ def _trace(
             ended.append(reason)
         return reason
 
-    runs, wall, hopf = [], [], []
+    runs, wall, hopf, states = [], [], [], []
     for direction in (-1.0, 1.0):
         ended.clear()
         run = segment(
@@ -211,25 +240,16 @@ def _trace(
         wall.append(run.status == 2 and not ended)
         if wall[-1] and run.speeds.size > 1:
             run = _up_to_the_wall(problem, run, speeds, unit, du)
+            heading = float(np.sign(run.speeds[-1] - run.speeds[-2])) or direction
+            states.append((float(run.speeds[-1]), run.u[-1], heading))
         runs.append(run)
         if ended and ended[-1] == SHRINKS and run.speeds.size:
             hopf.append(float(run.speeds[-1]))
-    down, up = runs
-    n_down = down.speeds.size
-    folds = np.concatenate([n_down - 2 - down.folds[::-1], up.folds + n_down - 1])
-    sweep = Sweep(
-        np.concatenate([down.speeds[::-1], up.speeds[1:]]),
-        np.concatenate([down.u[::-1], up.u[1:]]),
-        folds.astype(int),
-        np.concatenate([down.fold_speeds[::-1], up.fold_speeds]),
-        min(down.status, up.status),
-        "; ".join(f"{side}: {r.message}" for side, r in zip(("down", "up"), runs, strict=True)),
-    )
-    return sweep, Ends((wall[0], wall[1]), tuple(hopf))
+    return joined(*runs), Ends((wall[0], wall[1]), tuple(hopf), tuple(states))
 
 
 def _up_to_the_wall(
-    problem: RotatingBalance, run: Sweep, speeds: _Float, unit: float, du: float
+    problem: WhirlProblem, run: Sweep, speeds: _Float, unit: float, du: float
 ) -> Sweep:
     """``run``, which stopped at the eccentricity limit, continued from its last point with
     steps :data:`WALL_REFINEMENT` times smaller, so that the family ends within that share of
@@ -264,7 +284,7 @@ def _pieces(sweep: Sweep) -> list[slice]:
     return [slice(a, b + 1) for a, b in zip(edges[:-1], edges[1:], strict=True) if b > a]
 
 
-def _vertex_values(problem: RotatingBalance, sweep: Sweep) -> dict[str, _Float]:
+def _vertex_values(problem: WhirlProblem, sweep: Sweep) -> dict[str, _Float]:
     """Measures, whirl ratio and largest Floquet real part [1/s] at every continuation point
     (:func:`_growth_rates`)."""
     measures = problem.measures(sweep.u)
@@ -290,7 +310,7 @@ def _interpolate(w: _Float, values: _Float, at: _Float) -> _Float:
     return np.asarray(PchipInterpolator(w, values)(at), dtype=float)
 
 
-def _growth_rates(problem: RotatingBalance, sweep: Sweep) -> _Float:
+def _growth_rates(problem: WhirlProblem, sweep: Sweep) -> _Float:
     """Largest Floquet real part [1/s] along the sweep: computed (:func:`_growth_rate`) at
     every continuation point where it decides something, interpolated elsewhere.
 
@@ -314,13 +334,17 @@ def _growth_rates(problem: RotatingBalance, sweep: Sweep) -> _Float:
     return filled
 
 
-def _growth_rate(problem: RotatingBalance, u: _Float, omega: float) -> float:
+def _growth_rate(problem: WhirlProblem, u: _Float, omega: float) -> float:
     """Largest Floquet real part [1/s] of the orbit ``u``, by Hill's method on at most
-    :data:`HILL_MOST_HARMONICS` of its harmonics (Hill's eigenproblem grows as ``H^3``; the
+    ``problem.hill_harmonics`` of its harmonics (Hill's eigenproblem grows as ``H^3``; the
     orbit's higher harmonics, which the truncation check adds at the 0.1 % level, move the
     exponents by as little: checked in the tests)."""
-    if problem.basis.harmonics > HILL_MOST_HARMONICS:
-        problem, u = problem.resized(FourierBasis(HILL_MOST_HARMONICS, problem.basis.samples), u)
+    if problem.basis.harmonics > problem.hill_harmonics:
+        small, u_small = problem.resized(problem.basis.truncated(problem.hill_harmonics), u)
+        try:
+            return float(np.max(small.floquet_exponents(u_small, omega).real, initial=-np.inf))
+        except ContactError:  # the truncated orbit of one at the wall may pass it
+            pass
     return float(np.max(problem.floquet_exponents(u, omega).real, initial=-np.inf))
 
 
@@ -355,8 +379,8 @@ def _on_grid(
     return {k: np.concatenate(v) for k, v in columns.items()}
 
 
-def _family(
-    problem: RotatingBalance, omega: float, u0: _Float, speeds: _Float
+def traced_family(
+    problem: WhirlProblem, omega: float, u0: _Float, speeds: _Float
 ) -> WhirlFamily | None:
     """The family through the orbit ``u0`` at ``omega`` [rad/s] on the requested ``speeds``:
     continued both ways, its truncation adapted and checked, its values on the grid; None
@@ -364,9 +388,9 @@ def _family(
     sweep, ends = _trace(problem, u0, omega, speeds)
     if sweep.speeds.size < 2:
         return None
-    harmonics = adapted_harmonics(problem, sweep, most=MOST_HARMONICS)
+    harmonics = adapted_harmonics(problem, sweep, most=problem.most_harmonics)
     if harmonics != problem.basis.harmonics:
-        problem, u0 = problem.resized(FourierBasis(harmonics, default_samples(harmonics)), u0)
+        problem, u0 = problem.resized(problem.basis.with_harmonics(harmonics), u0)
         u0 = newton(problem, u0, omega).u
         sweep, ends = _trace(problem, u0, omega, speeds)
     points = _on_grid(sweep, _vertex_values(problem, sweep), speeds)
@@ -377,6 +401,7 @@ def _family(
         **points,  # type: ignore[arg-type]
         wall_ends=tuple(i for i, hit in zip(last, ends.wall, strict=True) if hit),
         hopf_ends=ends.hopf,
+        wall_states=ends.states,
         harmonics=harmonics,
         truncation_change=truncation_change(problem, sweep),
         status=sweep.status,
@@ -390,7 +415,7 @@ def free_whirl_family(
     """The family through the free-whirl ``curve`` (module docstring) on ``speeds`` [rad/s]
     and whether a start was found: (None, True) when its start lies on one of ``known``,
     (None, False) when the unbalance homotopy fails at every start tried."""
-    problem = _problem(sc.system, START_HARMONICS, sc.omega_ref)
+    problem = rotating_problem(sc.system, START_HARMONICS, sc.omega_ref)
     start = _start(sc, problem, curve)
     if start is None:
         return None, False
@@ -398,7 +423,7 @@ def free_whirl_family(
     rotor = float(problem.measures(u0[None])["rotor"][0])
     if any(_passes(f, omega, rotor) for f in known):
         return None, True
-    return _family(problem, omega, u0, speeds), True
+    return traced_family(problem, omega, u0, speeds), True
 
 
 def _passes(family: WhirlFamily, omega: float, rotor: float) -> bool:
@@ -412,9 +437,9 @@ def _passes(family: WhirlFamily, omega: float, rotor: float) -> bool:
 def hopf_family(sc: Scaled, eps: float, omega: float, speeds: _Float) -> WhirlFamily | None:
     """The family born at the Hopf point ``(eps, omega)`` of the synchronous orbit
     (:func:`hopf_start`) on ``speeds`` [rad/s]; None if none is found."""
-    problem = _problem(sc.system, START_HARMONICS, sc.omega_ref)
+    problem = rotating_problem(sc.system, START_HARMONICS, sc.omega_ref)
     start = hopf_start(sc, problem, eps, omega, (float(speeds[0]), float(speeds[-1])))
-    return None if start is None else _family(problem, *start, speeds)
+    return None if start is None else traced_family(problem, *start, speeds)
 
 
 def _start(sc: Scaled, problem: RotatingBalance, curve: Curve) -> tuple[float, _Float] | None:
@@ -464,10 +489,8 @@ def hopf_start(
     (:func:`rjcalc.linear.rotating.rotating_state_matrix`), so it is turned by the orbit's
     phase; its time origin is set by the phase condition (``v`` real on the relative ``x``).
     Newton's method then corrects the orbit with the speed unknown and the whirl's cosine
-    coefficient on the relative ``x`` fixed at :data:`HOPF_START_AMPLITUDE` (the family
-    leaves the Hopf point nearly vertically in speed, so the amplitude is the parameter that
-    fixes a point on it). None also when Newton's method leaves the speed ``bounds`` [rad/s]
-    or reaches the eccentricity limit.
+    coefficient on the relative ``x`` fixed at :data:`HOPF_START_AMPLITUDE`
+    (:func:`amplitude_fixed`).
     """
     nu = np.array([omega / sc.omega_ref])
     x, phi = synchronous_phase(sc, np.array([eps]), nu)
@@ -477,7 +500,6 @@ def hopf_start(
     if osc.size == 0:
         return None
     k = osc[np.argmax(vals[osc].real)]
-    n = problem.n_harmonic
     pairs = vecs[: problem.n_coords, k].reshape(-1, 2)  # (N, 2) complex (x, y) per coordinate
     c, s_ = x[0].real / abs(x[0]), x[0].imag / abs(x[0])
     turned = np.column_stack(
@@ -493,24 +515,22 @@ def hopf_start(
     coeffs[1] = HOPF_START_AMPLITUDE * mode.real
     coeffs[2] = -HOPF_START_AMPLITUDE * mode.imag
     u = np.append(coeffs.ravel(), float(vals[k].imag) / problem.omega_ref)
-    amplitude_row = np.append(problem.whirl_row, 0.0)
-    speed = omega
-    for _ in range(NEWTON_MAX_ITER):
-        r, jac, dr_dw = problem.residual(u, speed)
-        full = np.zeros((n + 2, n + 2))
-        full[: n + 1, : n + 1], full[: n + 1, n + 1] = jac, dr_dw * problem.omega_ref
-        full[n + 1, : n + 1] = amplitude_row
-        rhs = np.append(r, amplitude_row @ u - HOPF_START_AMPLITUDE)
-        try:
-            step = np.linalg.solve(full, -rhs)
-        except np.linalg.LinAlgError:
-            return None
-        if not np.all(np.isfinite(step)):
-            return None
-        u, speed = u + step[:-1], speed + step[-1] * problem.omega_ref
-        outside = not bounds[0] <= speed <= bounds[1]
-        if outside or problem.max_eccentricity(u) >= ECCENTRICITY_LIMIT:
-            return None
-        if np.max(np.abs(step)) < NEWTON_TOL:
-            return (speed, u) if _is_whirl(problem, u, speed) else None
-    return None
+    return amplitude_fixed(problem, u, omega, HOPF_START_AMPLITUDE, bounds)
+
+
+def amplitude_fixed(
+    problem: WhirlProblem,
+    u: _Float,
+    speed: float,
+    amplitude: float,
+    bounds: tuple[float, float],
+) -> tuple[float, _Float] | None:
+    """The orbit near ``(u, speed)`` whose whirl (``problem.whirl_row``) has the size
+    ``amplitude`` [x C], the speed unknown (:func:`rjcalc.hbm.balance.bordered_newton`; a
+    family leaves its Hopf or Neimark–Sacker point nearly vertically in speed, so the
+    amplitude, not the speed, fixes a point on it); None unless it is a genuine whirl."""
+    row = np.append(problem.whirl_row, 0.0)
+    found = bordered_newton(problem, u, speed, row, amplitude, bounds)
+    if found is None or not _is_whirl(problem, found[1], found[0]):
+        return None
+    return found

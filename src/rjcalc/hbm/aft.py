@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Protocol
 
 import numpy as np
 
@@ -85,6 +86,40 @@ class FourierBasis:
         d[2 * k, 2 * k - 1] = -k
         return d
 
+    def with_harmonics(self, harmonics: int) -> FourierBasis:
+        """The basis of ``harmonics`` with its default samples (:func:`default_samples`)."""
+        return FourierBasis(harmonics, default_samples(harmonics))
+
+    def truncated(self, harmonics: int) -> FourierBasis:
+        """The basis of ``harmonics`` on these samples."""
+        return FourierBasis(harmonics, self.samples)
+
+    def doubled(self) -> FourierBasis:
+        """Twice the harmonics on twice the samples (the truncation check)."""
+        return FourierBasis(2 * self.harmonics, 2 * self.samples)
+
+
+class SampledBasis(Protocol):
+    """What AFT (:func:`film_harmonics`) needs of a Fourier basis: the synthesis ``E`` (N, P),
+    the analysis ``E^+`` (P, N), the derivative on coefficients (P, P) (in the unit of the
+    ``rate`` it is used with), ``size`` = P and ``samples`` = N. :class:`FourierBasis` is one;
+    the two-frequency basis of :mod:`.torus` gives one at the torus' frequencies."""
+
+    @property
+    def synthesis(self) -> np.ndarray: ...
+
+    @property
+    def analysis(self) -> np.ndarray: ...
+
+    @property
+    def derivative(self) -> np.ndarray: ...
+
+    @property
+    def size(self) -> int: ...
+
+    @property
+    def samples(self) -> int: ...
+
 
 def synthesis_matrix(harmonics: int, tau: np.ndarray) -> np.ndarray:
     """Basis ``[1, cos tau, sin tau, ..., cos H tau, sin H tau]`` at ``tau`` (n,), (n, 2H+1)."""
@@ -122,7 +157,7 @@ _J = np.array([[0.0, -1.0], [1.0, 0.0]])  # multiplication by i in real form (x,
 def film_harmonics(
     bearing: Bearing,
     viscosity: float,
-    basis: FourierBasis,
+    basis: SampledBasis,
     zh: np.ndarray,
     rate: float,
     spin: float,

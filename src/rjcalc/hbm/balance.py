@@ -33,7 +33,7 @@ import logging
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Protocol, Self, TypeVar, cast
+from typing import Any, Protocol, Self, TypeVar, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -74,6 +74,7 @@ HARMONICS_LIMIT = 64  # largest H a caller may ask for (Hill's matrix grows as H
 #: Amplitudes below this fraction of the clearance count as zero in the truncation check.
 TRUNCATION_FLOOR = 1e-6
 CHECK_POINTS = 8  # speeds (besides the peaks) at which the truncation check is made
+CHECK_ECCENTRICITY_MAX = 0.97  # ... if their orbit's eccentricity ratio is below this
 HILL_HARMONICS = 2  # harmonics of the screening Hill matrix (see _growth_rates)
 HILL_MARGIN = 0.005  # screened |growth rate| / omega below which the full Hill matrix decides
 EVENT_XTOL = 1e-7  # relative speed tolerance of a refined event
@@ -96,11 +97,34 @@ class Balance(Protocol):
     def max_eccentricity(self, u: npt.NDArray[np.float64]) -> float: ...
 
 
-class Truncated(Balance, Protocol):
+class Basis(Protocol):
+    """A Fourier basis whose truncation can be changed: :class:`.aft.FourierBasis` (one
+    frequency) or :class:`.torus.TorusBasis` (two)."""
+
+    @property
+    def harmonics(self) -> int: ...
+
+    @property
+    def samples(self) -> int: ...
+
+    @property
+    def size(self) -> int: ...
+
+    def with_harmonics(self, harmonics: int) -> Self: ...
+
+    def truncated(self, harmonics: int) -> Self: ...
+
+    def doubled(self) -> Self: ...
+
+
+_B = TypeVar("_B", bound=Basis)
+
+
+class Truncated(Balance, Protocol[_B]):
     """A :class:`Balance` on a Fourier basis whose truncation can be checked by doubling."""
 
     @property
-    def basis(self) -> FourierBasis: ...
+    def basis(self) -> _B: ...
 
     @property
     def clearance(self) -> float: ...
@@ -109,23 +133,37 @@ class Truncated(Balance, Protocol):
     def size(self) -> int: ...
 
     def resized(
-        self, basis: FourierBasis, u: npt.NDArray[np.float64]
+        self, basis: _B, u: npt.NDArray[np.float64]
     ) -> tuple[Self, npt.NDArray[np.float64]]: ...
 
     def measures(self, u: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[np.float64]]: ...
 
+    def checkable(self, u: npt.NDArray[np.float64], omega: float) -> bool:
+        """May the orbit ``u`` at ``omega`` serve as a truncation check point?"""
+        ...
 
-_T = TypeVar("_T", bound=Truncated)
+
+_T = TypeVar("_T", bound="Truncated[Any]")
 
 
 @dataclass(frozen=True)
 class HarmonicBalance:
     """The harmonic-balance problem of ``system`` on ``basis``; residual in units of
-    ``reference_force`` [N], unknowns ``u`` in radial clearances."""
+    ``reference_force`` [N], unknowns ``u`` in radial clearances.
+
+    ``period`` = ``m``: the orbit repeats every ``m`` revolutions (1: synchronous; 2: the
+    whirl locked at half the spin, a subharmonic orbit). The basis is then in ``tau = omega t /
+    m``: ``D`` is ``d/dtau`` at the rate ``omega / m`` (``S = I ⊗ K + (omega/m) D ⊗ C +
+    (omega/m)^2 D^2 ⊗ M``) and the unbalance sits on harmonic ``m``."""
 
     system: System
     basis: FourierBasis
     reference_force: float
+    period: int = 1
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.period, int) or not 1 <= self.period <= self.basis.harmonics:
+            raise InputError("period", f"must be an integer in [1, H = {self.basis.harmonics}]")
 
     @property
     def n_coords(self) -> int:
@@ -144,12 +182,13 @@ class HarmonicBalance:
     @cached_property
     def _operators(self) -> dict[str, npt.NDArray[np.float64]]:
         mass, damping, stiffness = self.system.real_structure
-        eye_p, d = np.eye(self.basis.size), self.basis.derivative
+        m = self.period
+        eye_p, d = np.eye(self.basis.size), self.basis.derivative / m  # d/d(omega t)
         n = self.n_coords
         unit_unbalance = np.zeros((self.basis.size, n))
         disk = self.system.layout.disk
-        unit_unbalance[1, 2 * disk] = self.system.rotor.mass * self.system.rotor.unbalance
-        unit_unbalance[2, 2 * disk + 1] = self.system.rotor.mass * self.system.rotor.unbalance
+        unit_unbalance[2 * m - 1, 2 * disk] = self.system.rotor.mass * self.system.rotor.unbalance
+        unit_unbalance[2 * m, 2 * disk + 1] = self.system.rotor.mass * self.system.rotor.unbalance
         gravity = np.zeros((self.basis.size, n))
         gravity[0] = self.system.gravity_force()
         return {
@@ -183,7 +222,8 @@ class HarmonicBalance:
         projected velocity Jacobian ``<dF/dq'>`` [N s/m] (Hill's ``J1``)."""
         zh = self.relative_coefficients(u)  # (P, 2)
         bearing, viscosity = self.system.bearing, self.system.viscosity
-        f_rel, j_disp, j_v = film_harmonics(bearing, viscosity, self.basis, zh, omega, omega)
+        rate = omega / self.period
+        f_rel, j_disp, j_v = film_harmonics(bearing, viscosity, self.basis, zh, rate, omega)
         f_hat = f_rel @ self._operators["gen"].T  # (P, 2N)
         jac, jac_v = self._lift(j_disp), self._lift(j_v)
         return f_hat.ravel(), jac, jac_v
@@ -230,11 +270,15 @@ class HarmonicBalance:
         coeffs = u.reshape(u.shape[0], self.basis.size, self.n_coords) * self.clearance
         return orbit_measures(self.system, self.basis, coeffs)
 
+    def checkable(self, u: npt.NDArray[np.float64], omega: float) -> bool:
+        """Every orbit may serve as a truncation check point."""
+        return True
+
     def resized(
         self, basis: FourierBasis, u: npt.NDArray[np.float64]
     ) -> tuple[HarmonicBalance, npt.NDArray[np.float64]]:
         """The same problem on ``basis`` and ``u`` carried over (truncated or zero-padded)."""
-        other = HarmonicBalance(self.system, basis, self.reference_force)
+        other = HarmonicBalance(self.system, basis, self.reference_force, self.period)
         coeffs = u.reshape(self.basis.size, self.n_coords)
         return other, carried_harmonics(coeffs, basis.size).ravel()
 
@@ -251,10 +295,14 @@ class NewtonResult:
 
 def newton(problem: Balance, u0: npt.NDArray[np.float64], omega: float) -> NewtonResult:
     """Newton's method on ``R(u, omega) = 0`` at fixed speed, with the step halved while the
-    trial orbit would pass ``film.ECCENTRICITY_LIMIT`` (the film is never evaluated there)."""
+    trial orbit would pass ``film.ECCENTRICITY_LIMIT`` (the film is never evaluated there);
+    a start at the wall is not converged."""
     u = u0.copy()
     for it in range(1, NEWTON_MAX_ITER + 1):
-        r, jac, _ = problem.residual(u, omega)
+        try:
+            r, jac, _ = problem.residual(u, omega)
+        except ContactError as exc:  # a start beyond the wall (e.g. a carried-over orbit)
+            return NewtonResult(u, False, it, str(exc))
         try:
             step = np.linalg.solve(jac, -r)
         except np.linalg.LinAlgError:
@@ -272,6 +320,39 @@ def newton(problem: Balance, u0: npt.NDArray[np.float64], omega: float) -> Newto
         if np.max(np.abs(step)) < NEWTON_TOL:
             return NewtonResult(u, True, it, "converged")
     return NewtonResult(u, False, NEWTON_MAX_ITER, "Newton did not converge")
+
+
+def bordered_newton(
+    problem: Balance,
+    u: npt.NDArray[np.float64],
+    speed: float,
+    row: npt.NDArray[np.float64],
+    value: float,
+    bounds: tuple[float, float],
+) -> tuple[float, npt.NDArray[np.float64]] | None:
+    """Newton's method on ``R(u, omega) = 0`` bordered by ``row @ u = value``, the speed
+    unknown: a point of a family fixed by one of its coefficients (where it leaves a
+    bifurcation nearly vertically in speed). Returns ``(speed [rad/s], u)``; None when Newton's
+    method fails, leaves the speed ``bounds`` [rad/s] or reaches the eccentricity limit."""
+    n = u.size
+    for _ in range(NEWTON_MAX_ITER):
+        try:
+            r, jac, dr_dw = problem.residual(u, speed)
+            full = np.zeros((n + 1, n + 1))
+            full[:n, :n], full[:n, n] = jac, dr_dw * speed
+            full[n, :n] = row
+            step = np.linalg.solve(full, -np.append(r, row @ u - value))
+        except (np.linalg.LinAlgError, ContactError):
+            return None
+        if not np.all(np.isfinite(step)):
+            return None
+        u, speed = u + step[:-1], speed * (1.0 + step[-1])
+        outside = not bounds[0] <= speed <= bounds[1]
+        if outside or problem.max_eccentricity(u) >= ECCENTRICITY_LIMIT:
+            return None
+        if np.max(np.abs(step)) < NEWTON_TOL:
+            return speed, u
+    return None
 
 
 def reference_force(system: System, omega: float) -> float:
@@ -350,16 +431,19 @@ def segment(
     speed_unit: float | None = None,
     guard: StopGuard | None = None,
     max_steps: int | None = None,
+    eccentricity_limit: float | None = None,
 ) -> Sweep:
     """One pseudo-arclength run (:func:`rjcalc.continuation.continue_branch`) from the orbit
     ``u0`` at ``start`` (heading up in speed for ``direction > 0``) until it leaves
     ``[speeds[0], speeds[-1]]``, in scaled variables: one unit of arclength is ``speed_unit``
     [rad/s] (default one grid spacing of ``speeds``) or ``du`` clearances in the coefficients,
     whichever comes first. The run stops where the orbit's eccentricity reaches
-    ``film.ECCENTRICITY_LIMIT`` or ``guard(u, omega)`` gives a reason; that point is dropped
+    ``eccentricity_limit`` (None: ``film.ECCENTRICITY_LIMIT``) or ``guard(u, omega)`` gives a
+    reason; that point is dropped
     (never accepted beyond the limit). ``max_steps`` defaults to
     ``CONTINUATION_STEPS_PER_SPEED`` per requested speed plus ``CONTINUATION_EXTRA_STEPS``."""
     dw = float(np.min(np.diff(speeds))) if speed_unit is None else speed_unit
+    limit = ECCENTRICITY_LIMIT if eccentricity_limit is None else eccentricity_limit
     if max_steps is None:
         max_steps = CONTINUATION_STEPS_PER_SPEED * speeds.size + CONTINUATION_EXTRA_STEPS
 
@@ -370,8 +454,8 @@ def segment(
         return r, du * jac, dw * dr_dw
 
     def near_contact(v: npt.NDArray[np.float64], lam: float) -> str | None:
-        if problem.max_eccentricity(du * v) >= ECCENTRICITY_LIMIT:
-            return f"near contact: the orbit reaches eps = {ECCENTRICITY_LIMIT}"
+        if problem.max_eccentricity(du * v) >= limit:
+            return f"near contact: the orbit reaches eps = {limit}"
         return None if guard is None else guard(du * v, dw * lam)
 
     branch = continue_branch(
@@ -392,6 +476,49 @@ def segment(
     folds = branch.folds[branch.folds < lam.size - 1]
     message = describe_lam(branch.message, lambda lam: speed_text(dw * lam))
     return Sweep(lam, u, folds, dw * branch.fold_lam[: folds.size], branch.status, message)
+
+
+def joined(down: Sweep, up: Sweep) -> Sweep:
+    """Two runs from one start, down and up in speed, as one sweep in arclength order (speed
+    rising along the start's tangent): ``down`` reversed, then ``up`` without the shared
+    start."""
+    n_down = down.speeds.size
+    folds = np.concatenate([n_down - 2 - down.folds[::-1], up.folds + n_down - 1])
+    return Sweep(
+        np.concatenate([down.speeds[::-1], up.speeds[1:]]),
+        np.concatenate([down.u[::-1], up.u[1:]]),
+        folds.astype(int),
+        np.concatenate([down.fold_speeds[::-1], up.fold_speeds]),
+        min(down.status, up.status),
+        f"down: {down.message}; up: {up.message}",
+    )
+
+
+class AutonomousLayout:
+    """The unknowns of an autonomous harmonic-balance problem on ``self.system`` and
+    ``self.basis``: the orbit's coefficients ``X / C`` (harmonic-major) and one frequency."""
+
+    system: System
+    basis: Basis
+
+    @property
+    def n_coords(self) -> int:
+        """Real coordinates ``2N``."""
+        return self.system.layout.n_real
+
+    @property
+    def n_harmonic(self) -> int:
+        """Number of orbit coefficients ``P 2N`` (the unknowns without the frequency)."""
+        return self.basis.size * self.n_coords
+
+    @property
+    def size(self) -> int:
+        return self.n_harmonic + 1
+
+    @property
+    def clearance(self) -> float:
+        """Radial clearance ``C`` [m], the unit of the coefficients."""
+        return self.system.bearing.radial_clearance
 
 
 def _continue(
@@ -428,13 +555,22 @@ def _continue(
     )
 
 
-def _check_points(problem: Truncated, sweep: Sweep) -> npt.NDArray[np.int_]:
+def _check_points(problem: Truncated[Any], sweep: Sweep) -> npt.NDArray[np.int_]:
     """Indices of the truncation check: ``CHECK_POINTS`` evenly spread, plus the largest rotor
-    amplitude and the largest eccentricity."""
+    amplitude and the largest eccentricity; of them, those with eccentricity below
+    ``CHECK_ECCENTRICITY_MAX`` (the doubled orbit of one at the wall may cross it, where no
+    orbit is computed) that the problem accepts (:meth:`Truncated.checkable`), unless none
+    is."""
     measures = problem.measures(sweep.u)
     picks = set(np.linspace(0, sweep.speeds.size - 1, CHECK_POINTS).round().astype(int))
     picks |= {int(np.argmax(measures["rotor"])), int(np.argmax(measures["eccentricity"]))}
-    return np.array(sorted(picks))
+    inside = {
+        k
+        for k in picks
+        if measures["eccentricity"][k] < CHECK_ECCENTRICITY_MAX
+        and problem.checkable(sweep.u[k], float(sweep.speeds[k]))
+    }
+    return np.array(sorted(inside or picks))
 
 
 def doubling_change(
@@ -444,7 +580,7 @@ def doubling_change(
     at ``speeds`` (m,) when ``H`` and the samples are doubled. Returns it (``inf`` if a doubled
     orbit is not found), the doubled problem and its orbits (m, n') (None then)."""
     clearance = problem.clearance
-    fine_basis = FourierBasis(2 * problem.basis.harmonics, 2 * problem.basis.samples)
+    fine_basis = problem.basis.doubled()
     fine = problem.resized(fine_basis, u[0])[0]
     u_fine = np.empty((speeds.size, fine.size))
     for k, omega in enumerate(speeds):
@@ -460,13 +596,13 @@ def doubling_change(
     return worst, fine, u_fine
 
 
-def truncation_change(problem: Truncated, sweep: Sweep) -> float:
+def truncation_change(problem: Truncated[Any], sweep: Sweep) -> float:
     """:func:`doubling_change` at the :func:`_check_points` of a branch."""
     picks = _check_points(problem, sweep)
     return doubling_change(problem, sweep.speeds[picks], sweep.u[picks])[0]
 
 
-def adapted_harmonics(problem: Truncated, sweep: Sweep, most: int = MAX_HARMONICS) -> int:
+def adapted_harmonics(problem: Truncated[Any], sweep: Sweep, most: int = MAX_HARMONICS) -> int:
     """Smallest ``H = H_0 2^j <= most`` whose doubling changes the measures at the check
     points by less than ``CONVERGENCE_RTOL``; each level starts from the previous one's
     orbits at those points, so the branch itself is continued only at the chosen ``H``."""
@@ -477,7 +613,8 @@ def adapted_harmonics(problem: Truncated, sweep: Sweep, most: int = MAX_HARMONIC
         if change < CONVERGENCE_RTOL or u_fine is None:
             break
         problem, u = fine, u_fine
-    return problem.basis.harmonics
+    harmonics: int = problem.basis.harmonics
+    return harmonics
 
 
 def _critical_exponent(
@@ -499,12 +636,12 @@ def _growth_rates(problem: HarmonicBalance, sweep: Sweep) -> npt.NDArray[np.floa
     that relative order (checked in the tests).
     """
     speeds = sweep.speeds
-    if problem.basis.harmonics <= HILL_HARMONICS:
+    screened = HILL_HARMONICS * problem.period  # harmonics of tau = omega t / period
+    if problem.basis.harmonics <= screened:
         screen, u_screen = problem, sweep.u
     else:
-        basis = FourierBasis(HILL_HARMONICS, problem.basis.samples)
-        screen = HarmonicBalance(problem.system, basis, problem.reference_force)
-        u_screen = sweep.u[:, : basis.size * problem.n_coords]
+        screen, _ = problem.resized(problem.basis.truncated(screened), sweep.u[0])
+        u_screen = sweep.u[:, : screen.size]
     rates = np.array(
         [_critical_exponent(screen, u_screen[k], float(speeds[k])).real for k in range(speeds.size)]
     )
@@ -550,7 +687,7 @@ def _refine_event(
     return HbmEvent("neimark_sacker", speed, whirl)
 
 
-def _branch(problem: HarmonicBalance, sweep: Sweep) -> tuple[HbmBranch, list[HbmEvent]]:
+def branch_of(problem: HarmonicBalance, sweep: Sweep) -> tuple[HbmBranch, list[HbmEvent]]:
     """Measures, Hill stability and events of a continued branch: the folds found by the
     continuation, and every other change of stability between neighbouring points refined and
     classified by its critical exponent (:func:`_refine_event`)."""
@@ -631,7 +768,7 @@ def hbm_afc(
     if sweep.speeds.size == 0:
         return HbmAfc([], [], h, problem.basis.samples, None, sweep.status, sweep.message)
     change = truncation_change(problem, sweep)
-    branch, events = _branch(problem, sweep)
+    branch, events = branch_of(problem, sweep)
     message = sweep.message
     if change >= CONVERGENCE_RTOL:
         message += f"; truncation not converged (doubling H changes amplitudes by {change:.2g})"

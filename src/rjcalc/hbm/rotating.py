@@ -39,6 +39,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 import numpy.typing as npt
@@ -51,7 +52,7 @@ from .aft import (
     lift_to_coordinates,
     orbit_measures,
 )
-from .balance import Residual
+from .balance import AutonomousLayout, Residual
 from .hill import floquet_exponents
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])  # multiplication by i in real form (x, y)
@@ -60,7 +61,7 @@ _Float = npt.NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class RotatingBalance:
+class RotatingBalance(AutonomousLayout):
     """The autonomous harmonic-balance problem of ``system`` in the frame turning with the
     spin (module docstring), on ``basis``; residual in units of ``reference_force`` [N];
     unknowns ``[X / C (P 2N,), Omega / omega_ref]``."""
@@ -70,24 +71,10 @@ class RotatingBalance:
     reference_force: float
     omega_ref: float
 
-    @property
-    def n_coords(self) -> int:
-        """Real coordinates ``2N``."""
-        return self.system.layout.n_real
-
-    @property
-    def n_harmonic(self) -> int:
-        """Number of orbit coefficients ``P 2N`` (the unknowns without the frequency)."""
-        return self.basis.size * self.n_coords
-
-    @property
-    def size(self) -> int:
-        return self.n_harmonic + 1
-
-    @property
-    def clearance(self) -> float:
-        """Radial clearance ``C`` [m], the unit of the coefficients."""
-        return self.system.bearing.radial_clearance
+    #: The adaptive truncation's limit (harmonics).
+    most_harmonics: ClassVar[int] = 12
+    #: Harmonics of the Hill matrix that decides stability (at most).
+    hill_harmonics: ClassVar[int] = 6
 
     @cached_property
     def _operators(self) -> dict[str, _Float]:
@@ -249,6 +236,10 @@ class RotatingBalance:
         zh = self.relative_coefficients(self.split(u)[0])
         z = self.basis.synthesis[:, 1:] @ zh[1:]
         return float(np.max(np.hypot(z[:, 0], z[:, 1]))) / self.clearance
+
+    def checkable(self, u: _Float, omega: float) -> bool:
+        """Every orbit may serve as a truncation check point."""
+        return True
 
     def resized(self, basis: FourierBasis, u: _Float) -> tuple[RotatingBalance, _Float]:
         """The same problem on ``basis`` and ``u`` carried over (truncated or zero-padded)."""
