@@ -14,6 +14,10 @@ least disturbed one):
   settled* (:func:`settled_transient`), the mean cost per speed is scaled to all the speeds.
   At those speeds the integration's steady amplitude is also compared with the fast method's
   stable synchronous orbit there (agreement to 0.5 %);
+* the complete loaded-rotor AFC through the whip range (``jeffcott-oil-whip``, 6000-12 000 rpm,
+  100 speeds: synchronous orbit and whirl/whip tori) against time integration from a kicked
+  equilibrium until settled at a few self-excited speeds, scaled to all the speeds; agreement
+  of the largest eccentricity and of the whirl ratio there;
 * threshold speed (root of the growth rate) against a modal analysis at every speed of a fine
   grid (2000 speeds), what a linear-only tool does.
 
@@ -63,11 +67,12 @@ from load import (
 )
 
 from rjcalc.characteristic.circular import vertical_afc
+from rjcalc.characteristic.loaded import loaded_afc
 from rjcalc.hbm.balance import hbm_afc
 from rjcalc.linear.stability import stability_map, threshold_speed
 from rjcalc.model import rpm_to_rad_s
 from rjcalc.presets import get_preset
-from rjcalc.transient import Criterion, compiled, settle
+from rjcalc.transient import Criterion, compiled, settle, simulate
 
 # --- the baseline time integration --------------------------------------------------------------
 
@@ -90,10 +95,15 @@ SAMPLE_PARTS = 4  # speeds integrated in a full run: one near the middle of each
 
 # --- goals (the goals), as numbers ---------------------------------------------------------------
 
-VERTICAL_AFC_GOAL_S = 0.1  # "tens of milliseconds"
+#: the vertical AFC with its zone orbits (whirl with unbalance, issue 11): "under 2 s"; the
+#: synchronous part alone was tens of milliseconds, the goal of the speed work (issue 16)
+VERTICAL_AFC_GOAL_S = 2.0
 THRESHOLD_GOAL_S = 0.01  # "under 10 ms"
 HBM_AFC_GOAL_S = 1.5  # "about a second"
 COLD_START_GOAL_S = 2.0  # "a cold service (start + first answer) in under 2 s"
+WHIP_AFC_GOAL_S = 60.0  # "a horizontal AFC through the whip range over 100 speeds: under a minute"
+WHIRL_KICK = 0.3  # journal offset [x C] that starts the whirl in the integrations of whip_row
+MAX_WHIRL_REVOLUTIONS = 20000
 
 # --- service measurements -----------------------------------------------------------------------
 
@@ -303,6 +313,71 @@ def afc_row(
     )
 
 
+def settled_whirl(system, omega: float) -> tuple[float, float, int, bool, float]:
+    """Time integration at ``omega`` from the static equilibrium with the journal kicked by
+    :data:`WHIRL_KICK` clearances, until settled (at most :data:`MAX_WHIRL_REVOLUTIONS`):
+    (largest eccentricity ratio, whirl ratio, revolutions, settled, seconds)."""
+    t0 = time.perf_counter()
+    start = simulate(system, omega, revolutions=2)
+    state = start.final_state.copy()
+    state[2 * system.layout.journal] += WHIRL_KICK * system.bearing.radial_clearance
+    run = settle(
+        system,
+        omega,
+        initial_state=state,
+        start_time=start.final_time,
+        max_revolutions=MAX_WHIRL_REVOLUTIONS,
+    )
+    result = run.result
+    seconds = time.perf_counter() - t0
+    return (
+        result.max_eccentricity_ratio,
+        result.whirl_frequency_ratio,
+        run.revolutions,
+        run.settled,
+        seconds,
+    )
+
+
+def whip_row(plan: Plan) -> Row:
+    """The complete loaded-rotor AFC through the whip range (synchronous orbit, whirl/whip
+    tori) against time integration until settled at a few self-excited speeds, scaled to all
+    the speeds; agreement of the largest eccentricity and of the whirl ratio there (the
+    eccentricity is read on the journal's own position, so a finite window does not bias it
+    as it biases ``max |z - mean z|`` of a quasi-periodic motion)."""
+    preset = "jeffcott-oil-whip"
+    system = get_preset(preset).system
+    speeds = rpm_to_rad_s(np.linspace(6000.0, 12000.0, 100))
+    fast, afc = best_time(lambda: loaded_afc(system, speeds), plan.repeat)
+    run = afc.run_up
+    inside = np.flatnonzero(run.excited & np.isfinite(run.eccentricity_ratio))
+    picks = inside[np.unique(np.linspace(0, inside.size - 1, plan.samples).round().astype(int))]
+    times, revolutions, eps_dev, ratio_dev = [], [], [], []
+    for i in picks:
+        eps, ratio, revs, settled, seconds = settled_whirl(system, float(run.speeds[i]))
+        times.append(seconds)
+        revolutions.append(revs)
+        if settled:
+            eps_dev.append(abs(eps - run.eccentricity_ratio[i]) / eps)
+            ratio_dev.append(abs(ratio - run.whirl_ratio[i]))
+    agreement = (
+        f"eps {max(eps_dev):.1e}, whirl ratio {max(ratio_dev):.1e} max at "
+        f"{len(eps_dev)}/{picks.size} speeds"
+        if eps_dev
+        else "no integration settled"
+    )
+    return Row(
+        f"horizontal AFC through the whip range, HBM + whirl tori, {speeds.size} speeds ({preset})",
+        fast,
+        f"time integration until settled ({'/'.join(map(str, revolutions))} rev), "
+        f"{picks.size} speed{'s' * (picks.size > 1)} timed, x{speeds.size}",
+        float(np.mean(times)) * speeds.size,
+        "< 1 min",
+        WHIP_AFC_GOAL_S,
+        agreement=agreement,
+    )
+
+
 def threshold_row(plan: Plan) -> Row:
     system = get_preset("lund-rigid-rotor").system
     lo, hi = rpm_to_rad_s(500.0), rpm_to_rad_s(20000.0)
@@ -322,11 +397,12 @@ def threshold_row(plan: Plan) -> Row:
 def core_rows(plan: Plan) -> list[Row]:
     return [
         afc_row(vertical_afc, "vertical AFC + stability, exact circular", "paper-interpreted",
-                (100.0, 20000.0, 2000), "tens of ms (< 0.1 s)", VERTICAL_AFC_GOAL_S, plan),
+                (100.0, 20000.0, 2000), "< 2 s", VERTICAL_AFC_GOAL_S, plan),
         threshold_row(plan),
         afc_row(hbm_afc, "horizontal AFC + Hill stability, HBM",
                 "jeffcott-flexible-damped-supports", (500.0, 15000.0, 400),
                 "about 1 s (< 1.5 s)", HBM_AFC_GOAL_S, plan),
+        whip_row(plan),
     ]  # fmt: skip
 
 

@@ -27,7 +27,8 @@ AGREEMENT_GOAL = 5e-3  # the goals
 RUN_ROWS = (  # the first words of each row of run.py's table, in order
     "vertical AFC",
     "threshold speed",
-    "horizontal AFC",
+    "horizontal AFC + Hill",
+    "horizontal AFC through the whip range",
     "service: cached AFC",
     "service cold start, defaults",
     "service cold start, warm-up off",
@@ -68,12 +69,12 @@ def test_run_quick_prints_the_table_with_finite_ratios(tmp_path):
     assert "cores (" in done.stdout and "load average" in done.stdout  # the machine is stated
     header, rows = markdown_rows(done.stdout)
     column = {name.split(" ")[0]: i for i, name in enumerate(header)}
-    assert [r[0].startswith(w) for r, w in zip(rows, RUN_ROWS, strict=True)] == [True] * 7
+    assert [r[0].startswith(w) for r, w in zip(rows, RUN_ROWS, strict=True)] == [True] * 8
     for row in rows:
         ratio = number(row[column["ratio"]])
         assert math.isfinite(ratio) and ratio > 0, row
         assert row[column["met"]] in ("met", "missed", "-"), row
-    for row in (rows[0], rows[2]):  # the AFC rows: compared with time integration
+    for row in rows[0], rows[2], rows[3]:  # the AFC rows: compared with time integration
         agreement = row[column["agreement"]]
         assert "max at" in agreement, agreement
         assert number(agreement) <= AGREEMENT_GOAL, agreement
