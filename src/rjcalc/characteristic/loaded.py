@@ -22,7 +22,7 @@ Every state is computed, none sampled (docs/methods.md §5):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -240,13 +240,15 @@ def _unresolved(
 
 @dataclass
 class _Sweep:
-    """One sweep's walk through the branches, its seeds and its direct integrations."""
+    """One sweep's walk through the branches, the speeds at which it integrated in time and
+    the settled integrations that seeded no family (their values are those speeds' states)."""
 
     direction: str
     order: npt.NDArray[np.int_]
-    shown: list[tuple[int, int] | None]
-    excited: npt.NDArray[np.bool_]
-    integrated: dict[int, TransientResult]
+    shown: list[tuple[int, int] | None] = field(default_factory=list)
+    excited: npt.NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, bool))
+    tried: set[int] = field(default_factory=set)
+    integrated: dict[int, TransientResult] = field(default_factory=dict)
 
 
 def _seed(
@@ -371,23 +373,24 @@ def _resolve(
     for sweep in sweeps:
         for _ in range(samples):
             todo = _unresolved(branches, sweep.shown, sweep.excited)
-            todo[list(sweep.integrated)] = False
+            todo[list(sweep.tried)] = False
             pending = [int(i) for i in sweep.order if todo[i]]
             if not pending:
                 break
             i = pending[0]
+            sweep.tried.add(i)
             chunk = min(SETTLE_CHUNK, revolutions)
             run = settle(
                 system, float(speeds[i]), chunk_revolutions=chunk, max_revolutions=revolutions
             )
             seeded = _seed(system, run, speeds) if run.settled else None
             if seeded is None:
-                sweep.integrated[i] = run.result
-                state = "settled" if run.settled else "not settled"
-                notes.append(
-                    f"{sweep.direction}: time integration at {speed_text(float(speeds[i]))} "
-                    f"({run.revolutions} revolutions, {state})"
-                )
+                where = f"{sweep.direction}: time integration at {speed_text(float(speeds[i]))}"
+                if run.settled:  # its values are that speed's state
+                    sweep.integrated[i] = run.result
+                    notes.append(f"{where} settled in {run.revolutions} revolutions")
+                else:  # a motion still changing is no state to show
+                    notes.append(f"{where} not settled in {run.revolutions} revolutions")
                 continue
             reported += seeded[0]
             branches += seeded[1]
@@ -456,8 +459,7 @@ def loaded_afc(
     reported: list[AfcBranch] = [*hbm.branches, *branches[len(hbm.branches) :]]
     locked = _period_doubled(system, hbm, speeds, branches, reported) if search else []
     index = np.arange(speeds.size)
-    sweeps = [_Sweep("run-up", index, [], np.zeros(0, bool), {})]
-    sweeps.append(_Sweep("run-down", index[::-1], [], np.zeros(0, bool), {}))
+    sweeps = [_Sweep("run-up", index), _Sweep("run-down", index[::-1])]
     for sweep in sweeps:
         _walked(branches, sweep, speeds)
     twin = _from_twin(system, speeds, branches, reported, sweeps) if search else []
@@ -466,8 +468,9 @@ def loaded_afc(
         seeded.append(NO_SEARCH_NOTE)
     run_up, run_down = (_run(branches, speeds, sweep) for sweep in sweeps)
     events = [Event(e.kind, e.speed, 0, _ratio(e)) for e in hbm.events]
-    for k, f in enumerate(tori, start=len(hbm.branches)):
-        events += [Event("fold", float(w), k) for w in f.speeds[f.fold]]
+    for k, branch in enumerate(reported):  # the folds of the traced whirl tori
+        if isinstance(branch, OrbitBranch):
+            events += [Event("fold", float(w), k) for w in branch.speeds[branch.fold]]
     events.sort(key=lambda e: e.speed)
     zones = build_zones(run_up, run_down, events)
     onset, extinction = onset_and_extinction(zones)
