@@ -203,3 +203,31 @@ def test_rigid_horizontal_afc_has_a_state_at_every_speed(rigid_horizontal):
     for run in (afc.run_up, afc.run_down):
         assert np.all(np.isfinite(run.rotor_amplitude))
     assert any("unloaded twin" in n for n in afc.notes)
+
+
+def test_period_two_balance_contains_the_synchronous_orbit():
+    # the synchronous orbit repeats every revolution, so it is also a period-2 orbit: written on
+    # the basis in omega t / 2 (its harmonic k becomes harmonic 2k), it must satisfy the
+    # period-2 residual, whose rate, unbalance harmonic and film rate all differ from the
+    # period-1 one (a check of the period scaling, to the Newton tolerance of the orbit)
+    from rjcalc.hbm.aft import FourierBasis, default_samples
+    from rjcalc.hbm.balance import HarmonicBalance, newton, reference_force
+
+    system = LUND.system
+    omega = rpm_to_rad_s(6000.0)
+    force = reference_force(system, omega)
+    one = HarmonicBalance(system, FourierBasis(3, default_samples(3)), force)
+    start = np.zeros(one.size)
+    start[: one.n_coords] = -0.4 * np.tile([0.0, 1.0], one.n_coords // 2)
+    orbit = newton(one, start, omega)
+    assert orbit.converged
+    two = HarmonicBalance(system, FourierBasis(6, default_samples(6)), force, period=2)
+    x1 = orbit.u.reshape(one.basis.size, one.n_coords)
+    x2 = np.zeros((two.basis.size, two.n_coords))
+    x2[0] = x1[0]
+    for k in range(1, 4):
+        x2[4 * k - 1 : 4 * k + 1] = x1[2 * k - 1 : 2 * k + 1]  # (a_k, b_k) -> (a_2k, b_2k)
+    r2 = two.residual(x2.ravel(), omega)[0]
+    r1 = one.residual(orbit.u, omega)[0]
+    assert np.max(np.abs(r2)) < 1e-9
+    assert np.max(np.abs(r1)) < 1e-9
