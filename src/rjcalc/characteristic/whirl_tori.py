@@ -18,6 +18,11 @@ there (Neimark–Sacker theorem; Kuznetsov, *Elements of Applied Bifurcation The
   :data:`TUNNEL_LIMIT` (the film model is still defined there) until it is back below
   :data:`RETURN_ECCENTRICITY`, and traced afresh from there. The orbits beyond the limit are
   not reported: the machine's model stops at the wall.
+
+A whip torus not connected to a Neimark–Sacker point (a rotor whose onset is a period
+doubling, or a whip born beyond the wall) is started from the rotor's unloaded twin
+(:func:`unloaded_twin_start`): the vertical rotor's whirl with unbalance, carried to the static
+load by a homotopy.
 """
 
 from __future__ import annotations
