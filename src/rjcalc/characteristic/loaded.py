@@ -56,6 +56,8 @@ NO_SEARCH_NOTE = (
     "whirl_samples = 0: the synchronous orbit only, no search for self-excited states; where "
     "it is unstable no state is shown"
 )
+#: A Neimark–Sacker point whose whirl ratio is this close to 1/2 also starts a period-2 family.
+NEAR_HALF = 1e-3
 #: Relative tolerance at which a branch end point counts as covering a requested speed.
 GRID_RTOL = 1e-9
 #: Default cap of revolutions of each of those time integrations ...
@@ -266,7 +268,7 @@ def _seed(
         note = (
             f"{what} found by time integration at {speed_text(result.speed)}, continued by "
             f"harmonic balance ({problem.basis.harmonics} harmonics of omega/{problem.period}; "
-            f"doubling them changes the amplitudes by {change:.2g}), stability by Hill's method"
+            f"{_doubling(change, 'them')}), stability by Hill's method"
         )
         return [branch], _grid_branches([branch], speeds, problem), note
     if run.kind == "quasi_periodic":
@@ -288,29 +290,34 @@ def _period_doubled(
     branches: list[OrbitBranch],
     reported: list[AfcBranch],
 ) -> list[str]:
-    """The period-2 families born at the period-doubling points of ``hbm``
+    """The period-2 families born at the period-doubling points of ``hbm``, and at its
+    Neimark–Sacker points whose whirl ratio is within :data:`NEAR_HALF` of 1/2 (a whirl born
+    there locks at half the spin: a rigid rotor in short bearings)
     (:func:`.seeded.period_doubled_family`), added to ``branches`` (on the grid) and
     ``reported``; notes on what was found."""
     notes = []
     for event in hbm.events:
-        if event.kind != "period_doubling":
+        near_half = abs(event.whirl_frequency / event.speed - 0.5) < NEAR_HALF
+        if not (event.kind == "period_doubling" or (event.kind == "neimark_sacker" and near_half)):
             continue
         where = speed_text(event.speed)
         try:
             found = period_doubled_family(system, hbm, event.speed, speeds)
         except (RjcalcError, np.linalg.LinAlgError) as exc:
-            notes.append(f"the search from the period doubling at {where} failed ({exc})")
+            notes.append(f"the period-2 search from {where} failed ({exc})")
             continue
         if found is None:
-            notes.append(f"no period-2 orbit found from the period doubling at {where}")
+            if event.kind == "period_doubling":  # a near-half whirl may just not lock
+                notes.append(f"no period-2 orbit found from {where}")
             continue
         branch, problem, change = found
         reported.append(branch)
         branches += _grid_branches([branch], speeds, problem)
+        what = "period doubling" if event.kind == "period_doubling" else "Neimark–Sacker point"
         notes.append(
-            f"whirl locked at half the spin from the period doubling at {where}: period-2 "
+            f"whirl locked at half the spin from the {what} at {where}: period-2 "
             f"orbits by harmonic balance ({problem.basis.harmonics} harmonics of omega/2; "
-            f"doubling them changes the amplitudes by {change:.2g}), stability by Hill's method"
+            f"{_doubling(change, 'them')}), stability by Hill's method"
         )
     return notes
 
@@ -351,8 +358,8 @@ def _from_twin(
         _walked(branches, sweep, speeds)
     return [
         f"whirl torus carried from the unloaded twin's whirl at {speed_text(start[0])} by a "
-        f"homotopy in the static load (lattice order {family.harmonics}; doubling it changes "
-        f"the amplitudes by {family.truncation_change:.2g})"
+        f"homotopy in the static load (lattice order {family.harmonics}; "
+        f"{_doubling(family.truncation_change, 'it')})"
     ]
 
 
@@ -526,11 +533,22 @@ def _torus_notes(tori: list[WhirlFamily], failed: list[str], hbm: HbmAfc) -> lis
         change = max(f.truncation_change for f in tori)
         notes.append(
             "whirl/whip: quasi-periodic tori by two-frequency harmonic balance (lattice order "
-            f"{orders}; doubling it changes the amplitudes by {change:.2g}), stability by the "
+            f"{orders}; {_doubling(change, 'it')}), stability by the "
             "quasi-periodic Hill method"
         )
     notes += [f"a whirl search failed ({reason})" for reason in failed]
     return notes
+
+
+def _doubling(change: float, it: str) -> str:
+    """What the truncation check found: the relative change of the amplitudes when the
+    truncation is doubled, or that the doubled problem lost an orbit (inf)."""
+    if np.isfinite(change):
+        return f"doubling {it} changes the amplitudes by {change:.2g}"
+    return (
+        f"not verified: doubling {it} lost an orbit at a check point (near the 1:2 resonance or "
+        "the wall, where the series converges slowly)"
+    )
 
 
 def _ratio(event: HbmEvent) -> float | None:
