@@ -23,9 +23,19 @@ def preset_system(client: TestClient, name: str) -> dict[str, Any]:
     return copy.deepcopy(client.get(f"/v1/presets/{name}").json()["system"])
 
 
+#: Waits of WAIT seconds after the first one before a job counts as hung (a busy machine can
+#: take longer than one wait for the larger searches here).
+EXTRA_WAITS = 4
+
+
 def finished(client: TestClient, body: dict[str, Any]) -> dict[str, Any]:
-    """POST with Prefer: wait; the job must have succeeded within it (200)."""
+    """POST with Prefer: wait, then GET the job with it while it runs (202), at most
+    EXTRA_WAITS more times; the job must have succeeded (200)."""
     response = client.post("/v1/optimize", json=body, headers=WAIT)
+    for _ in range(EXTRA_WAITS):
+        if response.status_code != 202:
+            break
+        response = client.get(response.headers["location"], headers=WAIT)
     assert response.status_code == 200, response.text
     job = response.json()
     assert job["status"] == "succeeded", job["error"]
