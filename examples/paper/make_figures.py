@@ -6,11 +6,11 @@ against oil viscosity (Figs 4, 5), support mass (6, 7), support damping k1 (8, 9
 stiffness c (10, 11) and radial clearance delta (12, 13), from 0 to 20 000 rpm.
 
 Every curve is rjcalc's exact vertical-rotor AFC (:func:`rjcalc.vertical_afc`: circular
-unbalance orbits and free whirl orbits continued in speed, rotating-frame stability), drawn as
-the response a slow run-up shows (thick line, self-excited amplitudes included) over the
-branches it comes from (thin: stable solid, unstable dotted). Fig. 3 adds the paper's own
-estimator, corrected (:func:`rjcalc.paper_afc`, its run-up), and a few time integrations of the
-full nonlinear equations (:func:`rjcalc.simulate`) as the independent check.
+unbalance orbits and whirl-with-unbalance orbits continued in speed, stability in the rotating
+frame), drawn as the response a slow run-up shows (thick line, self-excited amplitudes
+included) over the branches it comes from (thin: stable solid, unstable dotted). Fig. 3 adds
+the paper's own estimator, corrected (:func:`rjcalc.paper_afc`, its run-up), and a few time
+integrations of the full nonlinear equations (:func:`rjcalc.simulate`) as the independent check.
 
 The paper's ``m0``, ``c``, ``k1`` are both supports lumped; the legends give them so (rjcalc's
 :class:`~rjcalc.model.Support` is per support: half of each). Where the paper does not state the
@@ -50,7 +50,7 @@ PRESETS = ("paper-as-printed", "paper-interpreted")
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "figures"
 START_RPM, STOP_RPM = 100.0, 20000.0  # the paper: "0 to 20000 rpm" (0 itself has no orbit)
-POINTS, QUICK_POINTS = 800, 200  # speeds per AFC (the exact AFC takes ~0.2 s for 800)
+POINTS, QUICK_POINTS = 800, 200  # speeds per AFC (an exact AFC of 800 takes 0.3-3 s here)
 MICRONS = 1e6
 AMPLITUDE_FLOOR_UM = 0.1  # lower end of the log amplitude axis [um]
 FIGURE_SIZE_IN = (10.0, 5.0)  # room for the legend right of the axes
@@ -73,6 +73,9 @@ TRANSIENT_POINTS = {
         ("elastic", 12000.0, 5.0),
         ("elastic", 18000.0, 5.0),
         ("rigid", 2000.0, 5.0),
+        # the near-wall half-speed whirl settles slowly: 6 s left it 2 % low, 30 s within 0.1 %
+        ("rigid", 3500.0, 30.0),
+        ("rigid", 4000.0, 10.0),  # between the whirl's wall end and the whip: no stable orbit
         ("rigid", 6000.0, 10.0),
         ("rigid", 12000.0, 12.0),
     ),
@@ -250,9 +253,84 @@ def resonance_peaks(response, quantity: str, dips: bool = False) -> list[tuple[f
     return [(round(float(rpm[i]), 1), _um(abs(amp[i]))) for i in inner[is_peak]]
 
 
+def stable_orbit(afc: rj.CircularAfc) -> np.ndarray:
+    """Per requested speed: does any branch (synchronous or whirl) have a stable orbit there?
+    Where none does, the run-up's self-excited or near-contact point is not a steady orbit (the
+    core then shows the nearest end of a whirl branch at the wall)."""
+    has = np.zeros(len(afc.run_up.speeds), dtype=bool)
+    for branch in afc.branches:
+        on_grid = (branch.grid >= 0) & branch.stable
+        has[branch.grid[on_grid]] = True
+    return has
+
+
+def _runs(rpm: np.ndarray, mask: np.ndarray) -> list[list[float]]:
+    """[first, last] speeds [rpm] of each run of consecutive True entries of ``mask``."""
+    flag = np.concatenate([[0], mask.astype(int), [0]])
+    edges = np.flatnonzero(np.diff(flag))
+    return [[round(float(rpm[a]), 1), round(float(rpm[b - 1]), 1)] for a, b in edges.reshape(-1, 2)]
+
+
+def whirl_branches(afc: rj.CircularAfc) -> list[dict]:
+    """Extent, folds, stable speeds (requested speeds where the branch has a stable point),
+    largest amplitude (and the range of its stable points) and eccentricity of each whirl
+    branch."""
+    grid_rpm = rj.rad_s_to_rpm(afc.run_up.speeds)
+    out = []
+    for branch in afc.branches:
+        if branch.kind != "whirl":
+            continue
+        rpm = rj.rad_s_to_rpm(branch.speeds)
+        stable = np.zeros(len(grid_rpm), dtype=bool)
+        stable[branch.grid[(branch.grid >= 0) & branch.stable]] = True
+        out.append(
+            {
+                "rpm_min": round(float(rpm.min()), 1),
+                "rpm_max": round(float(rpm.max()), 1),
+                "fold_rpm": [round(float(v), 1) for v in rpm[branch.fold]],
+                "stable_rpm": _runs(grid_rpm, stable),
+                "max_rotor_amplitude_um": _um(np.nanmax(branch.rotor_amplitude)),
+                "stable_rotor_amplitude_um": [
+                    _um(np.min(branch.rotor_amplitude[branch.stable], initial=np.inf)),
+                    _um(np.max(branch.rotor_amplitude[branch.stable], initial=-np.inf)),
+                ],
+                "max_eccentricity_ratio": round(float(np.nanmax(branch.eccentricity_ratio)), 4),
+                "whirl_ratio_min": round(float(np.nanmin(branch.whirl_ratio)), 3),
+                "whirl_ratio_max": round(float(np.nanmax(branch.whirl_ratio)), 3),
+                "message": branch.message,
+            }
+        )
+    return out
+
+
+#: speeds [rpm] at which the summary gives the synchronous orbit's e-folding time (the nearest
+#: requested speed is used)
+E_FOLDING_RPM = (3000.0, 6000.0, 12000.0, 20000.0)
+
+
+def synchronous_e_folding(afc: rj.CircularAfc) -> list[list[float | None]]:
+    """[speed [rpm], e-folding time [s]] of the synchronous orbit at the requested speeds
+    nearest to ``E_FOLDING_RPM`` (the largest growth rate of its points there; None where
+    it is stable): how fast a departure from it grows, i.e. how fast a whirl develops."""
+    grid_rpm = rj.rad_s_to_rpm(afc.run_up.speeds)
+    out: list[list[float | None]] = []
+    for target in E_FOLDING_RPM:
+        i = int(np.argmin(np.abs(grid_rpm - target)))
+        rates = [
+            float(np.max(b.growth_rate[b.grid == i]))
+            for b in afc.branches
+            if b.kind == "synchronous" and np.any(b.grid == i)
+        ]
+        rate = max(rates, default=math.nan)
+        e_fold = round(1.0 / rate, 4) if rate > 0.0 else None
+        out.append([round(float(grid_rpm[i]), 1), e_fold])
+    return out
+
+
 def afc_summary(system: rj.System, afc: rj.CircularAfc, paper) -> dict:
     """The numbers REPORT.md quotes for one curve (speeds in rpm, amplitudes in um)."""
     up = afc.run_up
+    up_rpm = rj.rad_s_to_rpm(up.speeds)
     crit = system.natural_frequencies_rigid_bearings()
     out = {
         "critical_speeds_journals_locked_rpm": [_rpm(w) for w in crit],
@@ -282,10 +360,15 @@ def afc_summary(system: rj.System, afc: rj.CircularAfc, paper) -> dict:
         "max_run_up_rotor_um": _um(np.nanmax(up.rotor_amplitude)),
         "max_run_up_support_um": _um(np.nanmax(up.support_amplitude)),
         "max_synchronous_run_up_rotor_um": _um(
-            np.max(up.rotor_amplitude[up.regime == "synchronous"], initial=np.nan)
+            np.max(up.rotor_amplitude[up.regime == "synchronous"], initial=-np.inf)
         ),
         "rotor_dips_rpm_um": resonance_peaks(up, "rotor", dips=True),
-        "not_synchronous_on_run_up_rpm": _self_excited_runs(up),
+        "not_synchronous_on_run_up_rpm": _runs(up_rpm, up.regime != "synchronous"),
+        "near_contact_on_run_up_rpm": _runs(up_rpm, up.regime == "near_contact"),
+        "no_stable_orbit_on_run_up_rpm": _runs(up_rpm, ~stable_orbit(afc)),
+        "whirl_branches": whirl_branches(afc),
+        "synchronous_e_folding_s": synchronous_e_folding(afc),
+        "notes": list(afc.notes),
     }
     if paper is not None:
         out["paper_estimator"] = {
@@ -295,14 +378,6 @@ def afc_summary(system: rj.System, afc: rj.CircularAfc, paper) -> dict:
             "unstable_centre_rpm": [[_rpm(a), _rpm(b)] for a, b in paper.zones],
         }
     return out
-
-
-def _self_excited_runs(response) -> list[list[float]]:
-    """[first, last] speeds [rpm] of each run of consecutive non-synchronous run-up points."""
-    rpm = rj.rad_s_to_rpm(response.speeds)
-    flag = np.concatenate([[0], (response.regime != "synchronous").astype(int), [0]])
-    edges = np.flatnonzero(np.diff(flag))
-    return [[round(float(rpm[a]), 1), round(float(rpm[b - 1]), 1)] for a, b in edges.reshape(-1, 2)]
 
 
 def paper_estimate(system: rj.System, speeds: np.ndarray):
@@ -353,7 +428,7 @@ def transient_point(args: tuple[str, str, float, float]) -> dict:
 
 def _with_afc(point: dict, afc: rj.CircularAfc) -> dict:
     """A time-integration record with the exact AFC's run-up at its speed (a grid speed)
-    beside it: amplitudes, regime and whirl ratio."""
+    beside it: amplitudes, eccentricity, regime and whirl ratio."""
     up = afc.run_up
     i = int(np.argmin(np.abs(rj.rad_s_to_rpm(up.speeds) - point["speed_rpm"])))
     return {
@@ -361,6 +436,7 @@ def _with_afc(point: dict, afc: rj.CircularAfc) -> dict:
         "afc_speed_rpm": _rpm(up.speeds[i]),
         "afc_rotor_amplitude_um": _um(up.rotor_amplitude[i]),
         "afc_support_amplitude_um": _um(up.support_amplitude[i]),
+        "afc_eccentricity_ratio": round(float(up.eccentricity_ratio[i]), 4),
         "afc_regime": str(up.regime[i]),
         "afc_whirl_ratio": round(float(up.whirl_ratio[i]), 3),
     }
@@ -379,8 +455,8 @@ def _masked(values: np.ndarray, keep: np.ndarray) -> np.ndarray:
 def draw_curve(ax, afc: rj.CircularAfc, quantity: str, colour: str, label: str, row: int) -> None:
     """Run-up response (thick) over the branches (thin; stable solid, unstable dotted), and a
     bar at the foot of the axes (row ``row``) over the speeds where run-up is self-excited:
-    solid where a stable whirl orbit is shown, faint where no stable circular orbit exists (the
-    motion then is not circular: it grows, or is quasi-periodic; the thick line is left out)."""
+    solid where a stable whirl orbit is shown, faint where no stable orbit exists (the motion
+    then grows to the wall or is not periodic; the thick line is left out)."""
     field = f"{quantity}_amplitude"
     for branch in afc.branches:
         rpm = rj.rad_s_to_rpm(branch.speeds)
@@ -390,7 +466,9 @@ def draw_curve(ax, afc: rj.CircularAfc, quantity: str, colour: str, label: str, 
     up = afc.run_up
     rpm = rj.rad_s_to_rpm(up.speeds)
     excited = up.regime != "synchronous"
-    orbitless = excited & ~(np.isfinite(up.whirl_ratio) & (up.whirl_ratio != 1.0))
+    # no stable orbit at all: the core shows the unstable synchronous orbit (whirl ratio 1) or
+    # the nearest wall end of a whirl branch (near contact); neither is a steady state
+    orbitless = excited & ~stable_orbit(afc)
     amp = getattr(up, field) * MICRONS
     ax.plot(rpm, np.where(orbitless, np.nan, amp), color=colour, lw=2.4, alpha=0.45, label=label)
     level = BAR_BASE + BAR_STEP * row
