@@ -606,8 +606,14 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    if "OPENBLAS_NUM_THREADS" not in os.environ:  # as `make bench` runs it: one BLAS thread
+def with_one_blas_thread() -> None:
+    """Restart this script with one BLAS thread unless the environment sets it (as ``make
+    bench`` does): the matrices are small and threads only contend."""
+    if "OPENBLAS_NUM_THREADS" not in os.environ:
         env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
         os.execve(sys.executable, [sys.executable, *sys.argv], env)
+
+
+if __name__ == "__main__":
+    with_one_blas_thread()
     sys.exit(main())

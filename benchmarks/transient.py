@@ -27,7 +27,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-from run import machine
+from run import machine, with_one_blas_thread
 
 from rjcalc.model import System, rpm_to_rad_s
 from rjcalc.presets import get_preset
@@ -151,7 +151,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    if "OPENBLAS_NUM_THREADS" not in os.environ:  # as `make bench` runs it: one BLAS thread
-        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-        os.execve(sys.executable, [sys.executable, *sys.argv], env)
+    with_one_blas_thread()
     sys.exit(main())

@@ -279,7 +279,8 @@ def _seed(
             f"whirl torus found by time integration at {speed_text(result.speed)}, traced by "
             "two-frequency harmonic balance"
         )
-        return [family_branch(family)], [family_branch(family)], note
+        torus = family_branch(family)
+        return [torus], [torus], note
     return None
 
 
@@ -352,8 +353,9 @@ def _from_twin(
         return [f"the whirl search from the unloaded twin failed ({exc})"]
     if family is None:
         return [f"the whirl torus from the unloaded twin at {speed_text(omega)} has no point"]
-    reported.append(family_branch(family))
-    branches.append(family_branch(family))
+    branch = family_branch(family)
+    reported.append(branch)
+    branches.append(branch)
     for sweep in sweeps:
         _walked(branches, sweep, speeds)
     return [

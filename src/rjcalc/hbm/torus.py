@@ -39,6 +39,7 @@ nearest the lattice origin is kept, and the phase mode (exponent 0) is dropped.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -227,6 +228,13 @@ class _Grid:
     samples: int
 
 
+@functools.lru_cache(maxsize=8)
+def _peak_grid(harmonics: int) -> TorusBasis:
+    """The lattice of order ``harmonics`` on :data:`PEAK_GRID` points per angle, built once
+    (its synthesis matrix is ``PEAK_GRID^2 x P``)."""
+    return TorusBasis(harmonics, max(PEAK_GRID, 2 * harmonics + 1))
+
+
 def torus_peak(basis: TorusBasis, xy: _Float) -> _Float:
     """Largest ``|z(theta)|`` over the torus of planar signals ``xy`` (m, P, 2), (m,): the
     largest of ``|z|^2`` on :data:`PEAK_GRID` points per angle, refined by Newton's method on
@@ -234,7 +242,7 @@ def torus_peak(basis: TorusBasis, xy: _Float) -> _Float:
     taken only where the Hessian is negative definite and the step stays within the grid
     cell. The sup over the torus is what a long run of the quasi-periodic motion comes
     arbitrarily close to."""
-    grid = TorusBasis(basis.harmonics, max(PEAK_GRID, 2 * basis.harmonics + 1))
+    grid = _peak_grid(basis.harmonics)
     z = grid.synthesis @ xy  # (m, G, 2)
     size2 = np.sum(z**2, axis=-1)
     theta = grid.angles[np.argmax(size2, axis=1)]  # (m, 2)
