@@ -48,8 +48,9 @@ class WarmupJob:
 
 
 def model_warnings(system: SystemIn) -> list[str]:
-    """Where the chosen film model is used outside its geometry (:mod:`rjcalc.validity`)."""
-    return validity.film_model_warnings(system.to_core())
+    """Where the bearing leaves its film model's geometry or the range of real bearings
+    (:func:`rjcalc.validity.bearing_warnings`)."""
+    return validity.bearing_warnings(system.to_core())
 
 
 # --- bearing point -------------------------------------------------------------------------------

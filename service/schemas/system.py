@@ -8,10 +8,11 @@ naming the same field (:mod:`rjcalc_service.errors`).
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from typing import Annotated, Any, Literal, get_args
 
-from pydantic import ConfigDict, Discriminator, Field, Tag, model_validator
+from pydantic import ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
 
 from rjcalc import oils
 from rjcalc.model import (
@@ -179,6 +180,13 @@ def _grade_pattern(grades: Iterable[int]) -> str:
 
 
 GRADE_PATTERN = f"{_grade_pattern(oils.ISO_VG_GRADES)}|^(?:{'|'.join(PAPER_FLUID_NAMES)})$"
+#: What ``oil.grade`` takes, in words (the 422 for an unknown grade).
+GRADES_ACCEPTED = (
+    f"ISO VG {', '.join(map(str, oils.ISO_VG_GRADES))} (written 32, VG32, VG 32 or ISO VG 32), "
+    f"or the paper's fluids {', '.join(repr(name) for name in PAPER_FLUID_NAMES)}; "
+    "SAE grades are not in the catalogue: give their ISO VG equivalent or viscosity_pa_s "
+    "(GET /v1/oils lists every grade)"
+)
 
 
 def _oil_forms() -> dict[str, Any]:
@@ -239,12 +247,21 @@ class OilIn(StrictModel):
         None,
         min_length=1,
         max_length=32,
-        pattern=GRADE_PATTERN,
         description="Oil grade name (see GET /v1/oils)",
+        # the document states the pattern; _known_grade checks it with a message that lists
+        # the grades (a raw regex in a 422 tells a user nothing)
+        json_schema_extra={"pattern": GRADE_PATTERN},
     )
     temperature_c: float | None = Field(
         None, ge=-60, le=400, description="Oil temperature [°C] (with grade)"
     )
+
+    @field_validator("grade")
+    @classmethod
+    def _known_grade(cls, grade: str | None) -> str | None:
+        if grade is not None and not re.match(GRADE_PATTERN, grade):
+            raise ValueError(f"unknown oil grade {grade!r}: {GRADES_ACCEPTED}")
+        return grade
 
     @model_validator(mode="after")
     def _one_form(self) -> OilIn:

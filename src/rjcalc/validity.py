@@ -6,6 +6,9 @@
   Reynolds equation for the bearing's own L/D and has no such warning; an L/D outside its
   database's range is rejected by :class:`~rjcalc.model.Bearing` instead.
 * Unsettled time integration: a run called synchronous whose steady window still changes.
+* The clearance: a relative clearance ``psi = 2C/d`` outside the range of real plain bearings
+  (:data:`RELATIVE_CLEARANCE_RANGE`) is most likely a unit slip, and far from every published
+  bearing the results could be checked against.
 * Thin films: at eccentricity ratios of :data:`~rjcalc.film.forces.NEAR_CONTACT_ECCENTRICITY`
   and above the isoviscous rigid-surface film is at its limit.
 * The linear shaft: a flexible shaft is a linear spring (small-deflection beam theory); a whip
@@ -18,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .film.forces import NEAR_CONTACT_ECCENTRICITY
-from .model import System
+from .model import Bearing, System
 from .transient.equations import SELF_EXCITED_SHARE
 from .transient.integrate import TransientResult
 
@@ -44,6 +47,37 @@ def film_model_warnings(system: System) -> list[str]:
             "overestimates the film force"
         ]
     return []
+
+
+#: Mean relative bearing clearances ``psi = (D_bore - d) / d = 2C/d`` [-] of the system of fits
+#: for metallic plain bearings in general engineering, ISO 12129-1 (Plain bearings: tolerances,
+#: fits and bearing clearance), scope: 0.56 per mille to 3.15 per mille.
+RELATIVE_CLEARANCE_RANGE = (0.56e-3, 3.15e-3)
+
+
+def clearance_warning(bearing: Bearing) -> list[str]:
+    """A warning when the relative clearance ``psi = 2C/d`` [-] (``C`` radial clearance, ``d``
+    journal diameter, both [m]) lies outside :data:`RELATIVE_CLEARANCE_RANGE`: the film models
+    hold for any clearance, but such a bearing is unlike the ones they were validated on (small
+    test rigs, like the paper's at 6 per mille, sit above it), and a clearance far outside is
+    most often a millimetre typed for a metre."""
+    psi = 2.0 * bearing.radial_clearance / bearing.diameter
+    lo, hi = RELATIVE_CLEARANCE_RANGE
+    if lo <= psi <= hi:
+        return []
+    side = "below" if psi < lo else "above"
+    return [
+        f"clearance: the relative clearance 2C/d = {1e3 * psi:.3g} per mille "
+        f"(C = {1e3 * bearing.radial_clearance:.3g} mm, d = {1e3 * bearing.diameter:.3g} mm) is "
+        f"{side} {1e3 * lo:g}-{1e3 * hi:g} per mille, the range of ISO 12129-1's fits for plain "
+        "bearings: an unusual bearing (or a unit slip: bearing.radial_clearance_m is the radial "
+        "clearance in metres)"
+    ]
+
+
+def bearing_warnings(system: System) -> list[str]:
+    """The bearing's geometry against its film model and against real bearings."""
+    return film_model_warnings(system) + clearance_warning(system.bearing)
 
 
 def near_contact_warning(max_eps: float | None) -> list[str]:

@@ -60,6 +60,27 @@ def test_vertical_bearing_is_centred_and_warns_about_l_over_d(client: TestClient
     assert any(w.startswith("film_model") for w in body["warnings"])  # L/D = 1 short bearing
 
 
+@pytest.mark.parametrize(
+    ("diameter_m", "clearance_m", "side"),
+    [(0.02, 9e-3, "above"), (0.05, 1e-5, "below"), (0.025, 4e-5, "above")],
+)
+def test_clearance_outside_real_bearings_is_flagged(
+    client: TestClient, diameter_m: float, clearance_m: float, side: str
+) -> None:
+    """A relative clearance 2C/d outside ISO 12129-1's 0.56-3.15 per mille is warned of, with
+    the range and the value stated: 9 mm on a 20 mm journal (900 per mille: a unit slip), 10 um
+    on 50 mm (0.4), and the Jeffcott rig's 40 um on 25 mm (3.2, just above)."""
+    changes = {"bearing.journal_diameter_m": diameter_m, "bearing.radial_clearance_m": clearance_m}
+    changes["bearing.length_m"] = diameter_m / 2  # L/D = 0.5: no film-model warning
+    # vertical: no static load, so the film carries even the 9 mm clearance
+    body = client.post("/v1/bearing", json={"system": system(VERTICAL_SYSTEM, **changes),
+                                            "speed_rpm": 3000}).json()  # fmt: skip
+    (warning,) = [w for w in body["warnings"] if w.startswith("clearance:")]
+    psi = 2 * clearance_m / diameter_m
+    assert f"2C/d = {1e3 * psi:.3g} per mille" in warning
+    assert f"{side} 0.56-3.15 per mille" in warning
+
+
 def test_explicit_load_near_contact_is_flagged(client: TestClient) -> None:
     body = client.post(
         "/v1/bearing", json={"system": HORIZONTAL_RIGID, "speed_rpm": 60, "load_n": 2000.0}
@@ -89,6 +110,9 @@ def test_explicit_load_near_contact_is_flagged(client: TestClient) -> None:
             "either viscosity_pa_s",
         ),
         ({"oil": {}}, ["oil"], "either viscosity_pa_s"),
+        # an unknown grade is answered with the grades that exist, not with the field's regex
+        ({"oil": {"grade": "VG 33", "temperature_c": 40}}, ["oil", "grade"], "ISO VG 10, 15, 22"),
+        ({"oil": {"grade": "SAE 30", "temperature_c": 40}}, ["oil", "grade"], "SAE grades are"),
         (
             {"support": {"kind": "elastic", "mass_kg": 1.0}},
             ["support", "elastic", "stiffness_n_per_m"],

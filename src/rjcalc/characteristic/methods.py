@@ -26,7 +26,7 @@ import numpy.typing as npt
 
 from ..errors import InputError
 from ..model import System
-from ..validity import film_model_warnings, near_contact_warning, shaft_range_warning
+from ..validity import bearing_warnings, near_contact_warning, shaft_range_warning
 from .circular import vertical_afc
 from .loaded import REVOLUTIONS, WHIRL_SAMPLES, loaded_afc
 from .paper import paper_method
@@ -120,7 +120,7 @@ def afc(
     """
     name = resolve_method(system, method)
     result = METHODS[name](system, np.asarray(speeds, dtype=float), options or AfcOptions())
-    warnings = film_model_warnings(system) + near_contact_warning(_largest_eccentricity(result))
+    warnings = bearing_warnings(system) + near_contact_warning(_largest_eccentricity(result))
     runs = [r for r in (result.run_up, result.run_down) if r is not None]
     if runs:
         rotor = np.concatenate([r.rotor_amplitude for r in runs])
