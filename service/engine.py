@@ -35,3 +35,5 @@ class Engine:
         self.jobs = JobStore(settings, self.scheduler, self.limits)
         self.ready = threading.Event()
         self.warm_failures: list[str] = []
+        #: What the warm-up is doing, in words (:mod:`rjcalc_service.warmup`); None: no warm-up.
+        self.warmup_status: str | None = None

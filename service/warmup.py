@@ -5,9 +5,11 @@
 processes but one busy (one job per worker at a time, the cheap ones first: the free worker
 serves requests meanwhile, which would otherwise queue behind long preset AFCs), then sets
 ``engine.ready`` (``/readyz`` answers 200 from then on). A job that fails is logged and listed
-in ``engine.warm_failures``; so is a warm-up still running after ``settings.warm_timeout_s``:
-readiness then stops waiting for it (the jobs go on in the background), so one slow preset
-cannot keep the service unready forever.
+in ``engine.warm_failures``. A warm-up still running after ``settings.warm_timeout_s`` is no
+failure: readiness then stops waiting for it (the jobs go on in the background), so one slow
+preset cannot keep the service unready forever. ``engine.warmup_status`` says, for ``/readyz``,
+what the warm-up is doing now: running (for how long, at what, and whether readiness stopped
+waiting), then finished (in how long).
 
 After readiness, one worker loads the compiled transient's kernels
 (:func:`rjcalc_service.analyses.warm_transient`): from numba's on-disk cache in about a second,
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 from . import analyses
@@ -37,12 +40,16 @@ class Warmup:
     def __init__(self, engine: Engine) -> None:
         self.engine = engine
         self._stopping = threading.Event()
+        self._started = time.monotonic()
+        self._gave_up = False
         self.current: str | None = None
         self.thread = threading.Thread(target=self._run, name="rjcalc-warmup", daemon=True)
         self.timer = threading.Timer(engine.settings.warm_timeout_s, self._give_up)
         self.timer.daemon = True
 
     def _run(self) -> None:
+        if self.engine.settings.warm_presets:
+            self.engine.warmup_status = "running"
         jobs = analyses.preset_jobs() if self.engine.settings.warm_presets else []
         # leave a worker and a heavy slot free for requests
         limits = (self.engine.workers.size, self.engine.settings.heavy_concurrency)
@@ -53,7 +60,13 @@ class Warmup:
             return
         self.current = None
         self.timer.cancel()
+        elapsed = self.elapsed_s
         logger.info("presets warm (%d jobs, %d failed)", len(jobs), len(self.engine.warm_failures))
+        if self.engine.settings.warm_presets:
+            self.engine.warmup_status = (
+                f"finished in {elapsed:.0f} s ({len(jobs)} preset computations, "
+                f"{len(self.engine.warm_failures)} failed)"
+            )
         self.engine.ready.set()
         if self.engine.settings.warm_presets and not self._stopping.is_set():
             self._warm_transient()
@@ -77,21 +90,34 @@ class Warmup:
         if self._stopping.is_set():
             return
         self.current = job.name
+        self._describe_running()
         try:
             self.engine.result(job.analysis, job.request, job.compute)
         except Exception as exc:  # a failing preset is a bug to report, not a reason to hang
             logger.error("warm-up of %s failed", job.name, exc_info=exc)
             self.engine.warm_failures.append(f"{job.name}: {exc}")
 
+    def _describe_running(self) -> None:
+        """``engine.warmup_status`` while the warm-up runs (it changes with each computation)."""
+        waited = (
+            f"; ready without it after {self.engine.settings.warm_timeout_s:g} s"
+            if self._gave_up
+            else ""
+        )
+        started = time.strftime("%H:%M:%S", time.gmtime(time.time() - self.elapsed_s))
+        at = f" (at {self.current})" if self.current else ""
+        self.engine.warmup_status = f"running since {started} UTC{at}{waited}"
+
+    @property
+    def elapsed_s(self) -> float:
+        return time.monotonic() - self._started
+
     def _give_up(self) -> None:
         if self.engine.ready.is_set():
             return
-        message = (
-            f"warm-up still running after {self.engine.settings.warm_timeout_s:g} s "
-            f"(at {self.current}); ready without it"
-        )
-        logger.warning(message)
-        self.engine.warm_failures.append(message)
+        self._gave_up = True
+        self._describe_running()
+        logger.warning("warm-up %s", self.engine.warmup_status)
         self.engine.ready.set()
 
     def stop(self) -> None:

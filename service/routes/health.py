@@ -27,7 +27,11 @@ async def livez() -> Health:
 async def readyz(engine: EngineDep) -> Response:
     """Ready once the presets' results are warm in the cache."""
     ready = engine.ready.is_set()
-    body = Health(status="ready" if ready else "warming", failures=list(engine.warm_failures))
+    body = Health(
+        status="ready" if ready else "warming",
+        failures=list(engine.warm_failures),
+        warmup=engine.warmup_status,
+    )
     return JSONResponse(body.model_dump(mode="json"), status_code=200 if ready else 503)
 
 

@@ -16,3 +16,9 @@ class Health(OutModel):
     failures: list[str] = Field(
         default_factory=list, description="Presets whose warm-up computation failed"
     )
+    warmup: str | None = Field(
+        None,
+        description="The presets' warm-up now: running (since when, at which computation, and "
+        "whether readiness stopped waiting for it) or finished (in how long); null when the "
+        "service warms nothing",
+    )

@@ -5,8 +5,10 @@ for the warm-up, and the operation ids generated clients rely on."""
 from __future__ import annotations
 
 import copy
+import json
 import os
 import threading
+import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -163,7 +165,18 @@ def test_readiness_stops_waiting_after_the_timeout(monkeypatch: pytest.MonkeyPat
             assert app.state.engine.ready.wait(5.0)
             body = client.get("/readyz").json()
             assert body["status"] == "ready"
-            assert any("still running" in f for f in body["failures"])
+            assert body["failures"] == []  # a slow warm-up is not a failure
+            assert body["warmup"].startswith("running since")
+            assert body["warmup"].endswith("ready without it after 0.2 s")
+            release.set()
+            # once it has finished, /readyz says so (it used to say "still running" for ever)
+            deadline = time.monotonic() + 30.0
+            while not client.get("/readyz").json()["warmup"].startswith("finished"):
+                assert time.monotonic() < deadline, "the warm-up's status never said finished"
+                time.sleep(0.05)
+            body = client.get("/readyz").json()
+            assert body["warmup"].startswith("finished in ")
+            assert "still running" not in json.dumps(body)
     finally:
         release.set()
 
