@@ -323,11 +323,15 @@ class AfcResponse(OutModel):
         )
 
     def csv_table(self) -> tuple[list[str], list[Sequence[Any]]]:
-        """Long form: one row per branch point, then the run-up and run-down points."""
+        """Long form: one row per branch point, then the run-up and run-down points, then each
+        event (``curve`` = ``event``, ``kind`` its bifurcation) and each self-excited zone's
+        speeds (``curve`` = ``zone``, ``index`` the zone, ``kind`` = ``start``, ``end``,
+        ``onset``, ``extinction``; each row carries the zone's largest rotor amplitude and its
+        whirl-ratio range)."""
         header = [
             "curve", "index", "kind", "speed_rpm", "rotor_amplitude_m", "journal_amplitude_m",
             "support_amplitude_m", "eccentricity_ratio", "whirl_ratio", "stable", "regime",
-            "growth_rate_per_s",
+            "growth_rate_per_s", "whirl_ratio_min", "whirl_ratio_max",
         ]  # fmt: skip
         rows: list[Sequence[Any]] = []
         for i, b in enumerate(self.branches):
@@ -335,7 +339,7 @@ class AfcResponse(OutModel):
                 rows.append([
                     "branch", i, b.kind, b.speed_rpm[k], b.rotor_amplitude_m[k],
                     b.journal_amplitude_m[k], b.support_amplitude_m[k], b.eccentricity_ratio[k],
-                    b.whirl_ratio[k], b.stable[k], None, b.growth_rate_per_s[k],
+                    b.whirl_ratio[k], b.stable[k], None, b.growth_rate_per_s[k], None, None,
                 ])  # fmt: skip
         for name, run in (("run_up", self.run_up), ("run_down", self.run_down)):
             if run is None:
@@ -343,6 +347,20 @@ class AfcResponse(OutModel):
             for k in range(len(run.speed_rpm)):
                 rows.append([
                     name, 0, None, run.speed_rpm[k], run.rotor_amplitude_m[k], None,
-                    run.support_amplitude_m[k], None, None, None, run.regime[k], None,
+                    run.support_amplitude_m[k], None, None, None, run.regime[k], None, None, None,
                 ])  # fmt: skip
+        for i, event in enumerate(self.events):
+            rows.append(["event", i, event.kind, event.speed_rpm, *[None] * 10])
+        for i, zone in enumerate(self.zones):
+            for kind, speed in (
+                ("start", zone.start_rpm),
+                ("end", zone.end_rpm),
+                ("onset", zone.onset_rpm),
+                ("extinction", zone.extinction_rpm),
+            ):
+                if speed is not None:
+                    rows.append([
+                        "zone", i, kind, speed, zone.max_rotor_amplitude_m, *[None] * 5,
+                        "self_excited", None, zone.whirl_ratio_min, zone.whirl_ratio_max,
+                    ])  # fmt: skip
         return header, rows

@@ -201,6 +201,20 @@ def test_csv_parses_back(client: TestClient) -> None:
         assert number(row["speed_rpm"]) == first["speed_rpm"][k]
         assert number(row["rotor_amplitude_m"]) == first["rotor_amplitude_m"][k]
         assert row["stable"] == ("true" if first["stable"][k] else "false")
+    # the events and the zones are in the table too (they were not: issue "client experience")
+    assert body["events"] and body["zones"]  # the paper's vertical rotor whirls
+    events = [(r["kind"], number(r["speed_rpm"])) for r in rows if r["curve"] == "event"]
+    assert events == [(e["kind"], e["speed_rpm"]) for e in body["events"]]
+    zones = [r for r in rows if r["curve"] == "zone"]
+    for i, zone in enumerate(body["zones"]):
+        mine = {r["kind"]: r for r in zones if r["index"] == str(i)}
+        for kind in ("start", "end", "onset", "extinction"):
+            speed = zone[f"{kind}_rpm"]
+            assert (number(mine[kind]["speed_rpm"]) if kind in mine else None) == speed
+        row = mine["start"]
+        assert number(row["rotor_amplitude_m"]) == zone["max_rotor_amplitude_m"]
+        assert number(row["whirl_ratio_min"]) == zone["whirl_ratio_min"]
+        assert number(row["whirl_ratio_max"]) == zone["whirl_ratio_max"]
 
 
 @pytest.mark.parametrize("accept", ["image/png", "image/svg+xml"])
