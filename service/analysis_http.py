@@ -33,6 +33,16 @@ M = TypeVar("M", bound=OutModel)
 CURVE_MEDIA = (JSON, render.CSV, render.SVG, render.PNG)
 
 
+def not_acceptable(http: Request, offered: tuple[str, ...]) -> Response:
+    """406: nothing in ``Accept`` is one of the ``offered`` media types."""
+    detail: dict[str, object] = {
+        "loc": ["header", "accept"],
+        "msg": f"can answer {', '.join(offered)}",
+        "type": "not_acceptable",
+    }
+    return error_response(http, 406, [detail])
+
+
 def respond(
     http: Request,
     engine: Engine,
@@ -50,17 +60,7 @@ def respond(
     offered = CURVE_MEDIA if curve else (JSON,)
     media = negotiate(http.headers.get("accept"), offered)
     if media is None:
-        return error_response(
-            http,
-            406,
-            [
-                {
-                    "loc": ["header", "accept"],
-                    "msg": f"can answer {', '.join(offered)}",
-                    "type": "not_acceptable",
-                }
-            ],
-        )
+        return not_acceptable(http, offered)
     engine.limits.check_budget(cost, analysis)
     key = canonical_key(analysis, request)
     tag = etag(key, media)

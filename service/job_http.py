@@ -15,9 +15,15 @@ from typing import Any
 
 from fastapi import APIRouter, Request, Response
 from fastapi.responses import JSONResponse
+from starlette.concurrency import run_in_threadpool
 
+from . import render
+from .analysis_http import CURVE_MEDIA, not_acceptable
 from .errors import error_response
 from .jobs import POLL_S, Job
+from .negotiation import JSON, negotiate
+from .routes.curves import CURVE_CONTENT
+from .schemas.common import ErrorBody
 from .schemas.jobs import JobOut
 
 #: Longest ``Prefer: wait`` honoured [s].
@@ -35,26 +41,41 @@ def prefer_wait(header: str | None) -> float:
 async def respond_job(http: Request, job: Job, model: type[JobOut[Any]]) -> Response:
     """The HTTP answer about ``job`` (POST, GET): after waiting up to ``Prefer: wait`` seconds
     (without holding a thread), 200 with the job once it has finished, else 202; ``Location``
-    names the job."""
+    names the job. ``Accept`` may ask for the result as CSV, SVG or PNG: a job that has
+    succeeded answers 200 with its result so (:mod:`rjcalc_service.render`); one without a
+    result (queued, running, failed, cancelled) answers its JSON record, since there is nothing
+    else to show yet."""
     wait_s = prefer_wait(http.headers.get("prefer"))
     end = time.monotonic() + wait_s
     while not job.finished.is_set() and time.monotonic() < end:
         await asyncio.sleep(min(POLL_S, max(0.0, end - time.monotonic())))
-    headers = {"Location": f"/v1/{job.kind}/{job.id}"}
+    media = negotiate(http.headers.get("accept"), CURVE_MEDIA)
+    if media is None:
+        return not_acceptable(http, CURVE_MEDIA)
+    headers = {"Location": f"/v1/{job.kind}/{job.id}", "Vary": "Accept"}
     if wait_s:
         headers["Preference-Applied"] = f"wait={wait_s:g}"
+    view = job.view(model)
+    if media != JSON and view.result is not None:
+        body = await run_in_threadpool(render.render, view.result, media)
+        return Response(body, media_type=media, headers=headers)
     status = 200 if job.finished.is_set() else 202
-    body = job.view(model).model_dump(mode="json")
-    return JSONResponse(body, status_code=status, headers=headers)
+    return JSONResponse(view.model_dump(mode="json"), status_code=status, headers=headers)
 
 
 def job_responses(model: type[JobOut[Any]]) -> dict[int | str, dict[str, Any]]:
     """OpenAPI responses of the job routes (``responses=`` of POST and GET)."""
     return {
-        200: {"model": model, "description": "The job has finished (within Prefer: wait)"},
+        200: {
+            "model": model,
+            "description": "The job has finished (within Prefer: wait); with Accept, a "
+            "succeeded job's result as CSV (a row per point or design) or a plot",
+            "content": CURVE_CONTENT,
+        },
         202: {"model": model, "description": "The job is queued or running; poll Location"},
         400: {"description": "The body is not well-formed JSON"},
         404: {"description": "No such job (unknown or dropped)"},
+        406: {"model": ErrorBody, "description": "None of the Accept types can be produced"},
         503: {"description": "Every kept job is still running; retry after Retry-After s"},
     }
 

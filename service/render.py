@@ -102,6 +102,73 @@ def microns(values: Sequence[float | None]) -> list[float]:
 
 # --- plots -------------------------------------------------------------------------------------
 
+
+def legend_below(fig: Any, *axes: Any) -> None:
+    """One legend for ``axes`` under the figure, outside every axes, so that it covers no curve
+    (inside an axes it hid the first self-excited zone's peak)."""
+    handles, labels = [], []
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            if label not in labels:
+                handles.append(handle)
+                labels.append(label)
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 5),
+                   fontsize="small", frameon=False)  # fmt: skip
+
+
+#: Readable names of the API's event kinds (the bifurcations), for labels.
+EVENT_NAMES = {
+    "hopf": "Hopf",
+    "fold": "fold",
+    "neimark_sacker": "Neimark–Sacker",
+    "period_doubling": "period doubling",
+}
+#: Events closer than this fraction of the speed axis share one label (one text per cluster,
+#: so that no label is drawn over another).
+EVENT_CLUSTER_SHARE = 0.05
+
+
+def event_labels(events: Sequence[Any], span_rpm: float) -> list[tuple[float, str]]:
+    """``[(speed_rpm, text)]``: one label per cluster of events closer than
+    :data:`EVENT_CLUSTER_SHARE` of ``span_rpm``, naming every event in it with its speed
+    (e.g. ``fold 864, Hopf 883 rpm``), at the cluster's first speed."""
+    clusters: list[list[Any]] = []
+    for event in sorted(events, key=lambda e: e.speed_rpm):
+        gap = event.speed_rpm - clusters[-1][-1].speed_rpm if clusters else float("inf")
+        if gap < EVENT_CLUSTER_SHARE * span_rpm:
+            clusters[-1].append(event)
+        else:
+            clusters.append([event])
+    return [
+        (
+            cluster[0].speed_rpm,
+            ", ".join(f"{EVENT_NAMES.get(e.kind, e.kind)} {e.speed_rpm:.0f}" for e in cluster)
+            + " rpm",
+        )
+        for cluster in clusters
+    ]
+
+
+def _mark_events(ax: Any, events: Sequence[Any], span_rpm: float) -> None:
+    """A dotted line per event and, along it, one vertical label per cluster of close ones."""
+    for event in events:
+        ax.axvline(event.speed_rpm, color="0.3", linewidth=0.7, linestyle=":")
+    for speed, text in event_labels(events, span_rpm):
+        ax.annotate(
+            text,
+            (speed, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(-2, -4),
+            textcoords="offset points",
+            rotation=90,
+            ha="right",
+            va="top",
+            fontsize="small",
+            color="0.3",
+        )
+
+
 UNSTABLE_SHADE = {"color": "tab:red", "alpha": 0.12, "linewidth": 0}
 
 
@@ -191,7 +258,7 @@ def plot_stability(value: Any, fig: Any) -> None:
     bottom.set_ylim(*_log_decrement_limits(c.modes))
     top.set_ylabel("frequency [Hz]")
     top.set_title("Campbell diagram (solid: damped mode, dashed: growing mode)")
-    top.legend(fontsize="small", loc="upper left", ncols=2)
+    legend_below(fig, top, bottom)
     bottom.set_ylabel("log decrement [-]")
     bottom.set_xlabel("rotor speed [rpm]")
     for ax in (top, bottom):
@@ -244,17 +311,8 @@ def plot_afc(value: Any, fig: Any) -> None:
             linewidth=0.8,
             label=label,
         )
-    for i, event in enumerate(value.events):
-        top.axvline(event.speed_rpm, color="0.3", linewidth=0.7, linestyle=":")
-        top.annotate(
-            event.kind,
-            (event.speed_rpm, 1.0),
-            xycoords=("data", "axes fraction"),
-            xytext=(3, -12 - 11 * (i % 3)),  # staggered: close events stay readable
-            textcoords="offset points",
-            fontsize="small",
-            color="0.3",
-        )
+    speeds = [s for b in value.branches for s in b.speed_rpm if s is not None]
+    _mark_events(top, value.events, (max(speeds) - min(speeds)) if speeds else 1.0)
     bottom.axhline(
         NEAR_CONTACT_LINE, color="tab:red", linewidth=0.8, linestyle="-.", label="near contact"
     )
@@ -263,11 +321,10 @@ def plot_afc(value: Any, fig: Any) -> None:
         f"Amplitude–frequency characteristic (method: {value.method_used}; "
         "solid stable, dashed unstable)"
     )
-    top.legend(fontsize="small", loc="upper left")
     bottom.set_ylabel("eccentricity ratio [-]")
     bottom.set_xlabel("rotor speed [rpm]")
     bottom.set_ylim(0.0, 1.0)
-    bottom.legend(fontsize="small", loc="upper left")
+    legend_below(fig, top, bottom)
     for ax in (top, bottom):
         ax.grid(True, alpha=0.3)
 
@@ -339,3 +396,176 @@ def _plot_sweep(sweep: Any, fig: Any) -> None:
     ax.set_title(f"transient run-{sweep.direction}: steady amplitude at each speed")
     ax.legend(fontsize="small")
     ax.grid(True, alpha=0.3)
+
+
+# --- job results: sweeps and optimisations ------------------------------------------------
+
+
+def _positions(values: Sequence[float | str]) -> tuple[list[float], list[str] | None]:
+    """x positions of parameter values: the numbers themselves, or (oil grades, any string)
+    their index, with the names as tick labels."""
+    if all(isinstance(v, int | float) for v in values):
+        return [float(v) for v in values], None
+    names = list(dict.fromkeys(str(v) for v in values))
+    return [float(names.index(str(v))) for v in values], names
+
+
+def _value_axis(ax: Any, names: list[str] | None, label: str) -> None:
+    ax.set_xlabel(label)
+    if names is not None:
+        ax.set_xticks(range(len(names)), names, rotation=30, ha="right")
+
+
+def _mark_failed(ax: Any, x: Sequence[float], failed: Sequence[bool]) -> None:
+    """Points that gave no result, as crosses on the axis (their numbers are not drawn)."""
+    xs = [v for v, bad in zip(x, failed, strict=True) if bad]
+    if xs:
+        ax.plot(
+            xs,
+            [0.0] * len(xs),
+            "x",
+            color="tab:red",
+            transform=ax.get_xaxis_transform(),
+            clip_on=False,
+            label="point failed",
+        )
+
+
+#: What a sweep's map shows, by analysis: (grid field, colour bar label).
+SWEEP_MAPS = {"stability": ("threshold_rpm", "threshold speed [rpm]")}
+ONSET_MAP = ("onset_rpm", "whirl onset on run-up [rpm]")
+
+
+@plotter("SweepResult")
+def plot_sweep(value: Any, fig: Any) -> None:
+    """One parameter: the summary over the parameter (threshold, or onset/extinction above the
+    peak amplitudes); two: the map of threshold or onset over both."""
+    if value.grid is not None:
+        _sweep_map(value, fig)
+    else:
+        _sweep_curves(value, fig)
+
+
+def _summary_column(points: Sequence[Any], field: str) -> list[float]:
+    return _none_to_nan([getattr(p.summary, field) if p.summary else None for p in points])
+
+
+def _sweep_curves(value: Any, fig: Any) -> None:
+    points, path = value.points, value.parameters[0].path
+    x, names = _positions([p.values[0] for p in points])
+    failed = [p.status != "ok" for p in points]
+    if value.analysis == "stability":
+        ax = fig.subplots()
+        ax.plot(x, _summary_column(points, "threshold_rpm"), "o-", label="threshold speed")
+        above = [
+            x[i] for i, p in enumerate(points) if p.summary and p.summary.threshold_above_range
+        ]
+        if above:
+            ax.plot(
+                above,
+                [1.0] * len(above),
+                "^",
+                color="tab:green",
+                clip_on=False,
+                transform=ax.get_xaxis_transform(),
+                label="stable over the whole range",
+            )
+        ax.set_ylabel("threshold speed [rpm]")
+        axes: tuple[Any, ...] = (ax,)
+    else:
+        top, bottom = fig.subplots(2, 1, sharex=True)
+        top.plot(x, _summary_column(points, "onset_rpm"), "o-", label="whirl onset (run-up)")
+        top.plot(
+            x, _summary_column(points, "extinction_rpm"), "s--", label="whirl extinction (run-down)"
+        )
+        top.set_ylabel("speed [rpm]")
+        for part, style, color in (("rotor", "o-", "tab:green"), ("support", "s--", "tab:purple")):
+            peak = [MICRONS_PER_M * v for v in _summary_column(points, f"peak_{part}_amplitude_m")]
+            bottom.plot(x, peak, style, color=color, label=f"peak {part} amplitude")
+        bottom.set_ylabel("amplitude [µm] (0-peak)")
+        axes = (top, bottom)
+    _mark_failed(axes[-1], x, failed)
+    _value_axis(axes[-1], names, path)
+    axes[0].set_title(
+        f"{value.analysis} sweep over {path} ({len(points)} points, {value.failed} failed)"
+    )
+    legend_below(fig, *axes)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+
+
+def _sweep_map(value: Any, fig: Any) -> None:
+    import numpy as np
+
+    field, label = SWEEP_MAPS.get(value.analysis, ONSET_MAP)
+    grid = np.array(
+        [_none_to_nan(row) for row in getattr(value.grid, field) or []], dtype=float, ndmin=2
+    )
+    first, second = value.parameters
+    ax = fig.subplots()
+    image = ax.pcolormesh(np.ma.masked_invalid(grid), cmap="viridis", shading="flat")
+    fig.colorbar(image, ax=ax, label=f"{label} (blank: none in range or failed)")
+    for axis, parameter in ((ax.yaxis, first), (ax.xaxis, second)):
+        axis.set_ticks(
+            [i + 0.5 for i in range(len(parameter.values))],
+            [f"{v:.3g}" if isinstance(v, float) else str(v) for v in parameter.values],
+        )
+    ax.set_ylabel(first.path)
+    ax.set_xlabel(second.path)
+    ax.set_title(f"{value.analysis} sweep: {label} over two parameters")
+
+
+#: Objectives drawn in µm (amplitudes, in m in the API) or as they are (rpm).
+_AMPLITUDE_OBJECTIVES = ("peak_rotor_amplitude", "peak_support_amplitude")
+
+
+def _objective_scale(kind: str) -> tuple[float, str]:
+    if kind in _AMPLITUDE_OBJECTIVES:
+        return MICRONS_PER_M, f"{kind.replace('_', ' ')} [µm]"
+    return 1.0, "threshold speed [rpm]"
+
+
+@plotter("OptimizeResult")
+def plot_optimize(value: Any, fig: Any) -> None:
+    """The best feasible objective per generation, and every evaluated design over the first
+    design variable (feasible filled, infeasible hollow, failed crossed, the optimum starred)."""
+    scale, label = _objective_scale(value.objective_kind)
+    history, landscape = fig.subplots(1, 2, width_ratios=(1, 1.6))
+    best = [float("nan") if v is None else v * scale for v in value.history]
+    history.plot(range(len(best)), best, "o-", color="tab:blue", label="best feasible design")
+    history.set_xlabel("generation")
+    history.set_ylabel(label)
+    history.set_title(f"{value.sense} ({value.evaluations} designs)")
+    path, reported = next(iter(value.design.items()))  # the optimum when there is one
+    positions, names = _positions([*(p.values[0] for p in value.points), reported])
+    x, at = positions[:-1], positions[-1]
+    for feasible, style in (
+        (True, {"color": "tab:blue"}),
+        (False, {"markerfacecolor": "none", "color": "tab:orange"}),
+    ):
+        picked = [
+            (xi, p.objective * scale)
+            for xi, p in zip(x, value.points, strict=True)
+            if p.feasible == feasible and p.objective is not None
+        ]
+        if picked:
+            xs, ys = zip(*picked, strict=True)
+            name = "feasible design" if feasible else "infeasible design"
+            landscape.plot(xs, ys, "o", linestyle="none", markersize=4, label=name, **style)
+    _mark_failed(landscape, x, [p.objective is None for p in value.points])
+    if value.optimum is not None and value.objective_value is not None:
+        landscape.plot(
+            [at],
+            [value.objective_value * scale],
+            "*",
+            markersize=14,
+            color="tab:red",
+            label="optimum",
+            zorder=4,
+        )
+    _value_axis(landscape, names, path)
+    landscape.set_ylabel(label)
+    landscape.set_title(value.message if len(value.message) < 60 else "evaluated designs")
+    legend_below(fig, history, landscape)
+    for ax in (history, landscape):
+        ax.grid(True, alpha=0.3)

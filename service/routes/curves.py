@@ -28,14 +28,17 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
     },
 }
 
+#: The representations besides JSON (the analysis routes' and the job routes' 200).
+CURVE_CONTENT: dict[str, Any] = {
+    render.CSV: {"schema": {"type": "string"}},
+    render.SVG: {"schema": {"type": "string"}},
+    render.PNG: {"schema": {"type": "string", "format": "binary"}},
+}
+
 CURVE_RESPONSES: dict[int | str, dict[str, Any]] = {
     200: {
         "description": "JSON by default; CSV (long form) or a plot with the Accept header",
-        "content": {
-            render.CSV: {"schema": {"type": "string"}},
-            render.SVG: {"schema": {"type": "string"}},
-            render.PNG: {"schema": {"type": "string", "format": "binary"}},
-        },
+        "content": CURVE_CONTENT,
     },
     **ERROR_RESPONSES,
 }

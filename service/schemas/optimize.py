@@ -254,6 +254,21 @@ class OptimizeResult(OutModel):
     points: list[DesignPoint]
     analysis: CandidateAnalysis
 
+    def csv_table(self) -> tuple[list[str], list[list[Any]]]:
+        """One row per evaluated design: the variables' values (by path), the objective in API
+        units, whether it met the constraints, and why it gave no result."""
+        header = [*self.design, self.objective_kind, "feasible", "error"]
+        rows = [
+            [
+                *point.values,
+                point.objective,
+                point.feasible,
+                point.error.msg if point.error else None,
+            ]
+            for point in self.points
+        ]
+        return header, rows
+
 
 class OptimizeJob(JobOut[OptimizeResult]):
     """An optimisation job."""

@@ -217,6 +217,21 @@ class SweepResult(OutModel):
     grid: SweepGrid | None = Field(description="With two parameters: the maps")
     failed: int = Field(description="Points that gave no result")
 
+    def csv_table(self) -> tuple[list[str], list[list[Any]]]:
+        """One row per point: the parameters' values, its status, its summary, its error."""
+        fields = list(PointSummary.model_fields)
+        header = [p.path for p in self.parameters] + ["status", *fields, "error"]
+        rows = [
+            [
+                *point.values,
+                point.status,
+                *(getattr(point.summary, f) if point.summary else None for f in fields),
+                point.error.msg if point.error else None,
+            ]
+            for point in self.points
+        ]
+        return header, rows
+
 
 class SweepJob(JobOut[SweepResult]):
     """A sweep job: status, progress (points done) and, once succeeded, the sweep's result."""

@@ -77,3 +77,19 @@ def system(base: dict[str, Any] = VERTICAL_SYSTEM, **changes: Any) -> dict[str, 
             node = node[part]
         node[leaf] = value
     return out
+
+
+def job_representations(client: Any, job: dict[str, Any], rows: int) -> dict[str, bytes]:
+    """A succeeded job's result through ``Accept``: CSV with ``rows`` rows (one per sweep
+    point or evaluated design), SVG and PNG plots; the SVGs' text is returned for checks."""
+    location = f"/v1/{job['kind']}/{job['id']}"
+    answers: dict[str, bytes] = {}
+    for media in ("text/csv", "image/svg+xml", "image/png"):
+        response = client.get(location, headers={"accept": media})
+        assert response.status_code == 200, response.text
+        assert response.headers["content-type"].startswith(media)
+        answers[media] = response.content
+    _, table = parse_csv(answers["text/csv"].decode())
+    assert len(table) == rows
+    assert len(answers["image/png"]) > 10_000  # a drawn figure, not an empty canvas
+    return answers

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from service_cases import job_representations, number, parse_csv
 
 from rjcalc_service.config import Settings
 from rjcalc_service.main import create_app
@@ -29,6 +30,12 @@ EXTRA_WAITS = 4
 
 
 def finished(client: TestClient, body: dict[str, Any]) -> dict[str, Any]:
+    """The result of :func:`finished_job`."""
+    result: dict[str, Any] = finished_job(client, body)["result"]
+    return result
+
+
+def finished_job(client: TestClient, body: dict[str, Any]) -> dict[str, Any]:
     """POST with Prefer: wait, then GET the job with it while it runs (202), at most
     EXTRA_WAITS more times; the job must have succeeded (200)."""
     response = client.post("/v1/optimize", json=body, headers=WAIT)
@@ -41,7 +48,7 @@ def finished(client: TestClient, body: dict[str, Any]) -> dict[str, Any]:
     assert job["status"] == "succeeded", job["error"]
     assert response.headers["location"] == f"/v1/optimize/{job['id']}"
     assert job["progress"]["done"] == job["result"]["evaluations"]
-    return job["result"]
+    return job
 
 
 # --- the threshold objective against a grid of /v1/stability -------------------------------------
@@ -221,7 +228,8 @@ def test_oil_grade_choice_is_the_best_of_all_choices(client: TestClient) -> None
         options={"population": 5, "max_generations": 10},
     )
     assert body["system"]["oil"]["grade"] == "ISO VG 32"  # the preset's oil is a grade at 50 °C
-    result = finished(client, body)
+    job = finished_job(client, body)
+    result = job["result"]
     # four choices: the memo analyses each grade once however many generations run
     assert result["evaluations"] <= len(GRADES) and result["success"]
     peaks = {}
@@ -234,6 +242,14 @@ def test_oil_grade_choice_is_the_best_of_all_choices(client: TestClient) -> None
         )
     assert result["optimum"] == {"system.oil.grade": min(peaks, key=peaks.get)}
     assert result["objective_value"] == min(peaks.values())
+    # the designs as CSV and as a plot over the (categorical) grades
+    answers = job_representations(client, job, rows=result["evaluations"])
+    assert b"peak rotor amplitude [\xc2\xb5m]" in answers["image/svg+xml"]
+    header, rows = parse_csv(answers["text/csv"].decode())
+    assert header == ["system.oil.grade", "peak_rotor_amplitude", "feasible", "error"]
+    assert {r["system.oil.grade"]: number(r["peak_rotor_amplitude"]) for r in rows} == {
+        p["values"][0]: p["objective"] for p in result["points"]
+    }
 
 
 # --- the self-excited band against single /v1/afc calls ----------------------------------------

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
-from service_cases import VERTICAL_SYSTEM, system
+from service_cases import VERTICAL_SYSTEM, job_representations, number, parse_csv, system
 
 from rjcalc import presets
 from rjcalc.linear import stability
@@ -64,6 +64,13 @@ def test_stability_points_equal_single_calls_and_progress_reaches_total(
     base = _preset_system(client)
     job = _sweep(client, _damping_sweep(base, DAMPINGS))
     assert job["progress"] == {"done": 3, "total": 3, "message": "points computed"}
+    answers = job_representations(client, job, rows=len(DAMPINGS))
+    assert b"threshold speed [rpm]" in answers["image/svg+xml"]
+    header, rows = parse_csv(answers["text/csv"].decode())
+    assert header[:2] == ["system.support.damping_ns_per_m", "status"]
+    for row, point in zip(rows, job["result"]["points"], strict=True):
+        assert number(row["system.support.damping_ns_per_m"]) == point["values"][0]
+        assert number(row["threshold_rpm"]) == point["summary"]["threshold_rpm"]
     assert job["kind"] == "sweep" and job["finished_at"] >= job["started_at"]
     result = job["result"]
     assert result["parameters"] == [{"path": "system.support.damping_ns_per_m", "values": DAMPINGS}]
@@ -103,7 +110,10 @@ def test_two_parameter_map_equals_single_stability_calls(
     clearances = [8.0e-5, 1.0e-4]
     body = _damping_sweep(base, [0.0, 50.0])
     body["parameters"].append({"path": "system.bearing.radial_clearance_m", "values": clearances})
-    result = _sweep(client, body)["result"]
+    job = _sweep(client, body)
+    result = job["result"]
+    map_plot = job_representations(client, job, rows=4)["image/svg+xml"]
+    assert b"threshold speed [rpm]" in map_plot  # the map's colour bar
     grid = result["grid"]["threshold_rpm"]
     assert len(grid) == 2 and all(len(row) == 2 for row in grid)
     assert result["grid"]["onset_rpm"] is None
@@ -128,7 +138,9 @@ def test_afc_and_zones_points_equal_single_calls(client: TestClient, other: Test
             "method": "exact",
             "parameters": [{"path": "system.rotor.unbalance_m", "values": values}],
         }
-        points = _sweep(client, body)["result"]["points"]
+        job = _sweep(client, body)
+        points = job["result"]["points"]
+        assert b"whirl onset" in job_representations(client, job, rows=2)["image/svg+xml"]
         for point, unbalance in zip(points, values, strict=True):
             request = {
                 "system": system(VERTICAL_SYSTEM, **{"rotor.unbalance_m": unbalance}),
@@ -230,6 +242,11 @@ def test_accepted_then_polled_then_cancelled(client: TestClient) -> None:
     assert location == f"/v1/sweep/{job['id']}" and job["status"] in ("queued", "running")
     polled = client.get(location)
     assert polled.status_code == 202 and polled.json()["progress"]["total"] == 4
+    # a plot asked for before there is a result: the job's record, still 202
+    early = client.get(location, headers={"accept": "image/png"})
+    assert early.status_code == 202 and early.json()["status"] in ("queued", "running")
+    refused = client.get(location, headers={"accept": "application/xml"})
+    assert refused.status_code == 406 and refused.json()["detail"][0]["type"] == "not_acceptable"
     assert client.post("/v1/sweep", json=body).json()["id"] == job["id"]  # compute once
     cancelled = client.delete(location)
     assert cancelled.status_code == 200
