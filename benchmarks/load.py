@@ -221,12 +221,14 @@ def running_server(settings: dict[str, str], log_path: Path) -> Iterator[Server]
         server.stop()
 
 
-def preset_afc_body(server: Server, preset: str) -> dict:
-    """The AFC request body of ``preset``: its system and default speed range, as served."""
+def preset_afc_body(server: Server, preset: str, points: int | None = None) -> dict:
+    """The AFC request body of ``preset``: its system and default speed range, as served, with
+    ``points`` speeds over that range when given (fewer: a cheaper request)."""
     status, detail = get_json(server, f"/v1/presets/{preset}")
     if status != 200:
         raise RuntimeError(f"GET /v1/presets/{preset} answered {status}: {detail}")
-    return {"system": detail["system"], "speed": detail["speed"]}
+    speed = detail["speed"] if points is None else {**detail["speed"], "points": points}
+    return {"system": detail["system"], "speed": speed}
 
 
 def with_unbalance(body: dict, factor: float) -> dict:
@@ -421,12 +423,14 @@ class Phase:
     memory_after: Memory
 
 
-def run_load(preset: str, load: Load, warm: bool, workdir: Path) -> tuple[Memory, list[Phase]]:
+def run_load(
+    preset: str, load: Load, warm: bool, workdir: Path, points: int | None = None
+) -> tuple[Memory, list[Phase]]:
     """Memory before, then the cached and uncached phases against a fresh server."""
     wrk = require_wrk()
     settings = {} if warm else {"RJCALC_WARM_PRESETS": "false"}
     with running_server(settings, workdir / "server.log") as server:
-        body = preset_afc_body(server, preset)
+        body = preset_afc_body(server, preset, points)
         conn = server.connection()
         status, _, _ = post_json(conn, AFC_PATH, body)  # into the cache
         conn.close()
@@ -477,12 +481,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--max-requests", type=int, default=20_000, help="answers per phase at most"
     )
+    parser.add_argument(
+        "--points", type=int, help="speeds of the AFC (default: the preset's own range)"
+    )
     parser.add_argument("--warm", action="store_true", help="keep the preset warm-up on")
     parser.add_argument("--output", help="also write the Markdown table to this file")
     args = parser.parse_args(argv)
     load = Load(args.threads, args.connections, args.duration, args.timeout, args.max_requests)
     with tempfile.TemporaryDirectory(prefix="rjcalc-load-") as tmp:
-        before, phases = run_load(args.preset, load, args.warm, Path(tmp))
+        before, phases = run_load(args.preset, load, args.warm, Path(tmp), args.points)
     text = table(args.preset, load, before, phases)
     print(text)
     if args.output:

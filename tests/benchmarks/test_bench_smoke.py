@@ -126,9 +126,11 @@ def test_load_tiny_run_has_no_errors(tmp_path):
     if shutil.which("wrk") is None:
         pytest.fail(WRK_HINT)
     output = tmp_path / "load.md"
-    # 6 s a phase: an uncached AFC of the default (vertical) preset takes 1.5-3 s (its
-    # whirl-with-unbalance search), so a shorter phase may complete none
-    args = ("--duration", "6", "--threads", "1", "--connections", "2", "--output", str(output))
+    # The work is bounded, not the machine's speed assumed: the default preset's AFC takes
+    # 1.5-3 s uncached on a quiet machine, and a phase of 6 s completed none on one with a load
+    # average of 8 (12 s an AFC there). This preset's 40-speed AFC took 0.9 s on that machine.
+    args = ("--preset", "jeffcott-flexible-damped-supports", "--points", "40", "--duration", "6",
+            "--threads", "1", "--connections", "2", "--output", str(output))  # fmt: skip
     done = run_script("benchmarks/load.py", *args, timeout_s=110)
     assert output.read_text(encoding="utf-8").strip() == done.stdout.strip()
     assert "server memory before:" in done.stdout
