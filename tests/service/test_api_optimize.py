@@ -369,8 +369,10 @@ def test_without_wait_202_then_poll_and_cancel(client: TestClient) -> None:
 
 
 def test_stops_with_a_result_before_the_job_deadline() -> None:
-    # 5 s: room for the start and a generation on a loaded machine, far less than the request
-    app = create_app(Settings(warm_presets=False, job_time_limit_s=5.0))
+    # 10 s: room for the start and the first generation (10 threshold maps of 20 speeds, 0.1-0.5
+    # s each on a quiet machine) on a loaded one: with 5 s, a machine at a load average of 17
+    # finished none before the limit. Far less than the request.
+    app = create_app(Settings(warm_presets=False, job_time_limit_s=10.0))
     with TestClient(app) as client:
         system = stiff_support_system(client)
         client.post("/v1/stability", json={"system": system, "speed": THRESHOLD_SPEED})  # warm pool
@@ -385,4 +387,4 @@ def test_stops_with_a_result_before_the_job_deadline() -> None:
         result = finished(client, body)
         assert result["status"] == 3 and "deadline" in result["message"]
         assert result["feasible"] and not result["success"]
-        assert 0 < result["generations"] < 1000
+        assert 0 < result["generations"] < 1000, result["generations"]

@@ -123,6 +123,10 @@ def _running(client: httpx.Client) -> float:
     return 0.0
 
 
+#: Follow-up requests allowed for a replacement worker to start and answer within the limit.
+REPLACEMENT_ATTEMPTS = 5
+
+
 def test_past_the_time_limit_504_quickly_and_the_worker_is_replaced(
     live_server_factory: Callable,
 ) -> None:
@@ -144,5 +148,11 @@ def test_past_the_time_limit_504_quickly_and_the_worker_is_replaced(
         # estimator: a transient would first load the compiled kernels in the new worker)
         speed = {"start_rpm": 500, "stop_rpm": 5000, "points": 40}
         estimate = {"system": VERTICAL_SYSTEM, "speed": speed, "method": "paper"}
-        follow = client.post("/v1/afc", json=estimate)
+        # Bounded by attempts, not by the machine's speed: on a machine with a load average of
+        # 17 the replacement worker's start (its imports) alone passed the 2 s limit, so the
+        # first follow-up may be stopped too; a started worker answers it within a few tries.
+        for _ in range(REPLACEMENT_ATTEMPTS):
+            follow = client.post("/v1/afc", json=estimate)
+            if follow.status_code != 504:
+                break
         assert follow.status_code == 200 and follow.headers["x-cache"] == "miss"
