@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import partial
+from typing import Any
 
 import numpy as np
 from pydantic import BaseModel
@@ -21,7 +22,7 @@ from rjcalc.rotor import campbell
 from rjcalc.validity import near_contact_warning, shaft_range_warning, unsettled_warning
 
 from .errors import NotFound
-from .schemas.afc import AfcRequest, AfcResponse
+from .schemas.afc import AfcRequest, AfcResponse, ZonesResponse
 from .schemas.bearing import BearingRequest, BearingResponse
 from .schemas.catalogue import (
     OilsResponse,
@@ -187,6 +188,11 @@ def run_afc(request: AfcRequest) -> AfcResponse:
     return AfcResponse.from_core(result)
 
 
+def run_zones(request: AfcRequest) -> ZonesResponse:
+    """The self-excited zones of the AFC (the route takes them from the cached AFC instead)."""
+    return run_afc(request).zones_view()
+
+
 # --- transient -----------------------------------------------------------------------------------
 
 
@@ -221,20 +227,14 @@ def transient_cost(request: TransientRequest) -> float:
 def run_transient(request: TransientRequest) -> TransientResponse:
     """One speed (:func:`rjcalc.simulate`) or a run (:func:`rjcalc.stepped_run`)."""
     system = request.system.to_core()
-    options = {
+    options: dict[str, Any] = {
         "revolutions": request.revolutions,
         "steady_revolutions": request.steady_revolutions,
         "samples_per_revolution": request.samples_per_revolution,
     }
     warnings = model_warnings(request.system)
     if request.speed is None:
-        result = transient.simulate(
-            system,
-            request.speed_rad_s(),
-            revolutions=request.revolutions,
-            steady_revolutions=request.steady_revolutions,
-            samples_per_revolution=request.samples_per_revolution,
-        )
+        result = transient.simulate(system, request.speed_rad_s(), **options)
         warnings += near_contact_warning(result.max_eccentricity_ratio) + unsettled_warning(result)
         warnings += shaft_range_warning(
             system, [result.rotor_amplitude], [result.journal_amplitude]

@@ -45,6 +45,7 @@ from .model import (
 )
 from .oils import dynamic_viscosity, iso_vg
 from .presets import Preset, get_preset, preset_names
+from .progress import Progress, ProgressCallback
 from .studies import DesignResult, Evaluation, Variable, minimize_design
 from .transient import SteppedRun, TransientResult, simulate, stepped_run
 
@@ -68,6 +69,8 @@ __all__ = [
     "InputError",
     "PaperResult",
     "Preset",
+    "Progress",
+    "ProgressCallback",
     "RjcalcError",
     "Rotor",
     "StabilityResult",

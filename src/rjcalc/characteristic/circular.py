@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import progress
 from ..continuation.grid import describe_lam, vector_newton
 from ..errors import RjcalcError
 from ..linear.rotating import (
@@ -267,13 +268,15 @@ def vertical_afc(system: System, speeds: np.ndarray) -> AfcResult:
     nu = speeds / sc.omega_ref
     branches: list[OrbitBranch] = []
     events: list[Event] = []
-    sync = synchronous_curves(sc, nu)
+    with progress.phase("synchronous orbits (exact circular)", speeds.size):
+        sync = synchronous_curves(sc, nu)
     for curve in sync:
         br, lam = _orbit_branch(sc, curve, "synchronous")
         events += [Event("fold", float(s), len(branches)) for s in br.speeds[br.fold]]
         events += _hopf_events(sc, curve, lam, len(branches))
         branches.append(br)
-    whirls, notes = _whirl_branches(sc, sync, events, speeds)
+    with progress.phase("whirl search: circular whirl and its families", speeds.size):
+        whirls, notes = _whirl_branches(sc, sync, events, speeds)
     for br in whirls:
         events += [Event("fold", float(s), len(branches)) for s in br.speeds[br.fold]]
         branches.append(br)

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from .. import progress
 from ..branches import AfcBranch
 from ..errors import InputError, RjcalcError
 from ..hbm.aft import FourierBasis, orbit_measures
@@ -386,8 +387,9 @@ def _resolve(
     motion is added to ``branches``/``reported`` and the sweeps walked again; a motion that
     seeds none gives that speed its values directly. Returns notes."""
     notes: list[str] = []
-    for sweep in sweeps:
-        for _ in range(samples):
+    for number, sweep in enumerate(sweeps):
+        for sample in range(samples):
+            progress.step(number * samples + sample)
             todo = _unresolved(branches, sweep.shown, sweep.excited)
             todo[list(sweep.tried)] = False
             pending = [int(i) for i in sweep.order if todo[i]]
@@ -468,18 +470,23 @@ def loaded_afc(
     problem = HarmonicBalance(
         system, FourierBasis(hbm.harmonics, hbm.samples), reference_force(system, speeds[-1])
     )
-    branches = _grid_branches(hbm.branches, speeds, problem)
+    with progress.phase("synchronous orbit on the requested speeds", 1):
+        branches = _grid_branches(hbm.branches, speeds, problem)
     search = whirl_samples > 0
-    tori, failed = torus_families(system, hbm, speeds) if search else ([], [])
+    with progress.phase("whirl search: tori from the Neimark-Sacker points", speeds.size):
+        tori, failed = torus_families(system, hbm, speeds) if search else ([], [])
     branches += [family_branch(f) for f in tori]
     reported: list[AfcBranch] = [*hbm.branches, *branches[len(hbm.branches) :]]
-    locked = _period_doubled(system, hbm, speeds, branches, reported) if search else []
+    with progress.phase("whirl search: period doubling", speeds.size):
+        locked = _period_doubled(system, hbm, speeds, branches, reported) if search else []
     index = np.arange(speeds.size)
     sweeps = [_Sweep("run-up", index), _Sweep("run-down", index[::-1])]
     for sweep in sweeps:
         _walked(branches, sweep, speeds)
-    twin = _from_twin(system, speeds, branches, reported, sweeps) if search else []
-    seeded = _resolve(system, speeds, branches, reported, sweeps, whirl_samples, revolutions)
+    with progress.phase("whirl search: from the unloaded rotor's whirl", speeds.size):
+        twin = _from_twin(system, speeds, branches, reported, sweeps) if search else []
+    with progress.phase("time integration where no stable state is known", 2 * whirl_samples):
+        seeded = _resolve(system, speeds, branches, reported, sweeps, whirl_samples, revolutions)
     if not search:
         seeded.append(NO_SEARCH_NOTE)
     run_up, run_down = (_run(branches, speeds, sweep) for sweep in sweeps)

@@ -26,6 +26,7 @@ import numpy.typing as npt
 
 from ..errors import InputError
 from ..model import System
+from ..progress import ProgressCallback, phase, reporting
 from ..validity import film_model_warnings, near_contact_warning, shaft_range_warning
 from .circular import vertical_afc
 from .loaded import REVOLUTIONS, WHIRL_SAMPLES, loaded_afc
@@ -107,19 +108,24 @@ def afc(
     speeds: npt.ArrayLike,
     method: str = AUTO,
     options: AfcOptions | None = None,
+    progress: ProgressCallback | None = None,
 ) -> AfcResult:
     """The amplitude–frequency characteristic of ``system`` at ``speeds`` [rad/s] (S,), by
     ``method`` (module docstring), with the validity warnings of :mod:`rjcalc.validity` (the
     film model's geometry, near contact at the largest eccentricity of any branch or run point,
     and a shaft bent beyond the linear-shaft model on run-up or run-down) and the
-    study numbers (:func:`.summary.summarise`).
+    study numbers (:func:`.summary.summarise`). ``progress`` receives the method's phases
+    (branch continuation, whirl searches, time integrations) and the speeds done in each
+    (:mod:`rjcalc.progress`); it changes nothing in the result.
 
     Raises :class:`~rjcalc.errors.InputError` for an unknown method, a method that cannot
     answer the machine (``exact`` on a horizontal rotor, ``paper`` without an elastic element),
     or bad speeds.
     """
     name = resolve_method(system, method)
-    result = METHODS[name](system, np.asarray(speeds, dtype=float), options or AfcOptions())
+    grid = np.asarray(speeds, dtype=float)
+    with reporting(progress), phase(f"AFC by method {name}", grid.size):
+        result = METHODS[name](system, grid, options or AfcOptions())
     warnings = film_model_warnings(system) + near_contact_warning(_largest_eccentricity(result))
     runs = [r for r in (result.run_up, result.run_down) if r is not None]
     if runs:

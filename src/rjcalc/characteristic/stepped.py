@@ -28,8 +28,16 @@ def stepped_afc(
 ) -> AfcResult:
     """Run-up and run-down over ``speeds`` (S,) [rad/s], ``revolutions`` per speed of which the
     last ``steady_revolutions`` are analysed; ``details`` holds both :class:`SteppedRun`."""
-    options = {"revolutions": revolutions, "steady_revolutions": steady_revolutions}
-    runs = {d: stepped_run(system, speeds, direction=d, **options) for d in ("up", "down")}
+    runs = {
+        d: stepped_run(
+            system,
+            speeds,
+            direction=d,
+            revolutions=revolutions,
+            steady_revolutions=steady_revolutions,
+        )
+        for d in ("up", "down")
+    }
     up, down = _run(runs["up"]), _run(runs["down"])
     zones = build_zones(up, down, ())
     onset, extinction = onset_and_extinction(zones)

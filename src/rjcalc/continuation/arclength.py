@@ -39,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.optimize import brentq
 
+from .. import progress
 from ..errors import ContactError, InputError
 
 logger = logging.getLogger(__name__)
@@ -247,6 +248,13 @@ def _crossing(
     return None if u is None else np.append(u, lam_end)
 
 
+def _covered(lam: float, lam_bounds: tuple[float, float], direction: float) -> float:
+    """The share of ``lam_bounds`` behind ``lam`` in the starting ``direction`` (progress)."""
+    lo, hi = lam_bounds
+    behind = lam - lo if direction > 0 else hi - lam
+    return behind / (hi - lo)
+
+
 def continue_branch(
     residual: Residual,
     u0: npt.ArrayLike,
@@ -346,6 +354,7 @@ def continue_branch(
             fold_points.append(fold if fold is not None else 0.5 * (x + x_new))
         points.append(x_new)
         x, t = x_new, t_new
+        progress.fraction(_covered(x[-1], lam_bounds, direction))
         if stop is not None and (reason := stop(x[:-1], float(x[-1]))):
             status, message = 2, f"stopped at lam = {x[-1]:.6g}: {reason}"
             break

@@ -39,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.optimize
 
+from .. import progress
 from ..branches import AfcBranch
 from ..continuation.arclength import StopGuard, continue_branch
 from ..continuation.grid import describe_lam
@@ -758,7 +759,8 @@ def hbm_afc(
         problem = HarmonicBalance(system, FourierBasis(h, samples_for(h)), scale)
         start = np.zeros(problem.size)
         start[: problem.n_coords] = u_first
-        return problem, _continue(problem, speeds, start)
+        with progress.phase(f"synchronous orbit (harmonic balance, H = {h})", speeds.size):
+            return problem, _continue(problem, speeds, start)
 
     problem, sweep = continued(h)
     if sweep.speeds.size and harmonics is None:
@@ -767,8 +769,9 @@ def hbm_afc(
             problem, sweep = continued(h)
     if sweep.speeds.size == 0:
         return HbmAfc([], [], h, problem.basis.samples, None, sweep.status, sweep.message)
-    change = truncation_change(problem, sweep)
-    branch, events = branch_of(problem, sweep)
+    with progress.phase("synchronous orbit: truncation check and Hill stability", 1):
+        change = truncation_change(problem, sweep)
+        branch, events = branch_of(problem, sweep)
     message = sweep.message
     if change >= CONVERGENCE_RTOL:
         message += f"; truncation not converged (doubling H changes amplitudes by {change:.2g})"

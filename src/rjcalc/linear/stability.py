@@ -44,6 +44,7 @@ from scipy.optimize import brentq
 
 from ..errors import InputError
 from ..model import System, check_speeds, speed_text
+from ..progress import ProgressCallback, phase, reporting
 from .equilibrium import equilibrium_eccentricity, equilibrium_linearisation, static_film
 from .reduction import first_order_matrix
 
@@ -407,16 +408,20 @@ def _critical_speeds(
     return critical_speeds_on_grid(speeds, frequency, direction, frequency_at)
 
 
-def stability_map(system: System, speeds: npt.ArrayLike) -> StabilityResult:
+def stability_map(
+    system: System, speeds: npt.ArrayLike, progress: ProgressCallback | None = None
+) -> StabilityResult:
     """Campbell data, damped critical speeds and the onset of instability over ``speeds``.
 
     speeds (n,) [rad/s], strictly increasing. The threshold is refined between the last stable
-    and the first unstable grid speed (:func:`threshold_speed`'s root finder).
+    and the first unstable grid speed (:func:`threshold_speed`'s root finder). ``progress``
+    receives the start and the end (:mod:`rjcalc.progress`; the speeds are solved at once).
     """
     speeds = check_speeds(speeds)
-    _, frequency, log_dec, direction, growth, eps = _campbell(system, speeds)
-    onset = _first_onset(system, speeds, growth, eps, _film_at_speeds(system, speeds[:1])[1:])
-    critical = _critical_speeds(system, speeds, frequency, direction)
+    with reporting(progress), phase("stability: Campbell data and threshold", speeds.size):
+        _, frequency, log_dec, direction, growth, eps = _campbell(system, speeds)
+        onset = _first_onset(system, speeds, growth, eps, _film_at_speeds(system, speeds[:1])[1:])
+        critical = _critical_speeds(system, speeds, frequency, direction)
     stable = growth < 0.0
     if onset is None:
         message = "stable over the whole range"

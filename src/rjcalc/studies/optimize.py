@@ -48,6 +48,7 @@ import numpy.typing as npt
 from scipy.optimize import NonlinearConstraint, OptimizeResult, differential_evolution
 
 from ..errors import InputError
+from ..progress import ProgressCallback, phase, reporting, step
 
 #: Most design variables in one problem (the service has seven paths; DE needs a population
 #: of several times the dimension, so more variables would not fit a sensible budget anyway).
@@ -313,6 +314,7 @@ def minimize_design(
     max_evaluations: int | None = None,
     should_stop: Callable[[], bool] | None = None,
     on_generation: Callable[[int, float], None] | None = None,
+    progress: ProgressCallback | None = None,
 ) -> DesignResult:
     """Minimise a batched black box over bounded variables under constraints (module docstring).
 
@@ -323,7 +325,9 @@ def minimize_design(
     converged (scipy's ``tol``: ``std <= tolerance |mean|``); max_evaluations: stop before a
     generation that could exceed it; should_stop: checked after each generation (a deadline);
     on_generation(generation, best feasible objective or NaN): after each generation, 0 being
-    the initial population. ``seed`` makes the run reproducible.
+    the initial population. ``progress`` receives the generations done of ``max_generations``
+    (:mod:`rjcalc.progress`), and what ``evaluate_batch`` reports. ``seed`` makes the run
+    reproducible.
 
     Raises :class:`InputError` for ill-posed problems (bounds, sizes, budget).
     """
@@ -349,36 +353,38 @@ def minimize_design(
     ) -> npt.NDArray[np.float64]:  # (N, S) -> (S,); only feasible designs
         return np.array([memo.objective[i] for i in memo.lookup(np.atleast_2d(t.T))])
 
-    memo.lookup(start)  # the initial population as one batch (scipy would ask one design first)
-    history = [memo.best_feasible()]
-    if on_generation is not None:
-        on_generation(0, history[0])
-    stopped: list[int] = []
-
-    def callback(intermediate_result: OptimizeResult) -> bool:
-        history.append(memo.best_feasible())
+    with reporting(progress), phase("optimisation: generations", max_generations):
+        memo.lookup(start)  # the initial population as one batch (scipy would ask one first)
+        history = [memo.best_feasible()]
         if on_generation is not None:
-            on_generation(len(history) - 1, history[-1])
-        if should_stop is not None and should_stop():
-            stopped.append(STOPPED)
-        elif max_evaluations is not None and len(memo.x) + population > max_evaluations:
-            stopped.append(MAX_EVALUATIONS)
-        return bool(stopped)
+            on_generation(0, history[0])
+        stopped: list[int] = []
 
-    result = differential_evolution(
-        objective,
-        space.bounds,
-        constraints=NonlinearConstraint(violations, -np.inf, 0.0),
-        integrality=space.integrality,
-        init=start,
-        rng=rng,
-        maxiter=max_generations,
-        tol=tolerance,
-        polish=False,
-        vectorized=True,
-        updating="deferred",
-        callback=callback,
-    )
+        def callback(intermediate_result: OptimizeResult) -> bool:
+            history.append(memo.best_feasible())
+            step(len(history) - 1)
+            if on_generation is not None:
+                on_generation(len(history) - 1, history[-1])
+            if should_stop is not None and should_stop():
+                stopped.append(STOPPED)
+            elif max_evaluations is not None and len(memo.x) + population > max_evaluations:
+                stopped.append(MAX_EVALUATIONS)
+            return bool(stopped)
+
+        result = differential_evolution(
+            objective,
+            space.bounds,
+            constraints=NonlinearConstraint(violations, -np.inf, 0.0),
+            integrality=space.integrality,
+            init=start,
+            rng=rng,
+            maxiter=max_generations,
+            tol=tolerance,
+            polish=False,
+            vectorized=True,
+            updating="deferred",
+            callback=callback,
+        )
     status = stopped[0] if stopped else _termination(result, tolerance)
     return _result(memo, space, result.x, status, len(history) - 1, np.array(history), names)
 

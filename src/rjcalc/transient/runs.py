@@ -13,6 +13,7 @@ import numpy.typing as npt
 
 from ..errors import InputError
 from ..model import System
+from ..progress import ProgressCallback, phase, reporting, step
 from .equations import Equations
 from .integrate import (
     Record,
@@ -75,6 +76,7 @@ def stepped_run(
     *,
     direction: str = "up",
     initial_state: npt.ArrayLike | None = None,
+    progress: ProgressCallback | None = None,
     **options: Any,
 ) -> SteppedRun:
     """Run-up (``"up"``: ascending speeds) or run-down (``"down"``) through ``speeds`` (n,)
@@ -83,6 +85,7 @@ def stepped_run(
     (``start_time = (omega_prev t_end mod 2 pi) / omega``). This follows the branch the machine
     is on, so a whirl that set in on run-up can persist on run-down (hysteresis). After a
     near-contact stop the next speed starts again from :func:`default_initial_state`.
+    ``progress`` receives each speed done (:mod:`rjcalc.progress`).
     """
     if direction not in ("up", "down"):
         raise InputError("direction", f"must be 'up' or 'down', got {direction!r}")
@@ -93,16 +96,18 @@ def stepped_run(
         order = order[::-1]
     results: list[TransientResult] = []
     state, start_time = initial_state, 0.0
-    for omega in order:
-        result = simulate(
-            system, float(omega), initial_state=state, start_time=start_time, **options
-        )
-        results.append(result)
-        if result.status == 0:
-            state = result.final_state
-            start_time = math.fmod(result.speed * result.final_time, 2.0 * math.pi) / omega
-        else:
-            state, start_time = None, 0.0
+    with reporting(progress), phase(f"run-{direction}: time integration", order.size):
+        for omega in order:
+            result = simulate(
+                system, float(omega), initial_state=state, start_time=start_time, **options
+            )
+            results.append(result)
+            step(len(results))
+            if result.status == 0:
+                state = result.final_state
+                start_time = math.fmod(result.speed * result.final_time, 2.0 * math.pi) / omega
+            else:
+                state, start_time = None, 0.0
     columns = {name: np.array([getattr(r, name) for r in results]) for name in _SWEEP_FIELDS}
     return SteppedRun(
         speed=order,
