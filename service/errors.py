@@ -145,7 +145,7 @@ def error_response(request: Request, status: int, errors: list[dict[str, object]
     )
 
 
-def _without_tags(loc: Iterable[str | int]) -> list[str | int]:
+def without_tags(loc: Iterable[str | int]) -> list[str | int]:
     """A validation error's location without the tags of tagged unions (pydantic puts the
     chosen member's tag in the path: ``system.finite_element.rotor...``), so that ``loc`` is the
     JSON path of the field in the body."""
@@ -157,7 +157,7 @@ def _validation(request: Request, exc: Exception) -> JSONResponse:
     # keep loc/msg/type only: `input` and `ctx` may hold NaN or objects that are not JSON
     errors = [
         {
-            "loc": _without_tags(err.get("loc", ())),
+            "loc": without_tags(err.get("loc", ())),
             "msg": str(err.get("msg", "")),
             "type": err["type"],
         }

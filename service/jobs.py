@@ -11,6 +11,12 @@ the outstanding work (queued tasks dropped, running worker processes ended).
 canonical request once; a :class:`Job` is one job's record (status, progress, result or error,
 its :class:`~rjcalc_service.cancellation.Watch`). The HTTP answers about jobs are
 :mod:`rjcalc_service.job_http`'s.
+
+Progress: ``run`` reports the units done (:meth:`JobContext.progress`: sweep points,
+evaluations), and every analysis that :meth:`JobContext.evaluate` hands to a worker reports the
+core's progress back (:mod:`rjcalc_service.progress_relay`): the phase it is in and the share of
+it done. The job's ``fraction`` counts the units done plus the shares of those computing, and
+never goes back; its ``phase`` is the latest point's report.
 """
 
 from __future__ import annotations
@@ -29,6 +35,8 @@ from functools import partial
 from typing import Any, Literal, TypeVar
 
 from pydantic import BaseModel
+
+from rjcalc.progress import Progress
 
 from .cache import canonical_key
 from .cancellation import Watch
@@ -79,6 +87,10 @@ class Job:
     status: JobStatus = "queued"
     done: int = 0
     message: str = ""
+    fraction: float = 0.0
+    phase: str = ""
+    #: Share done of each analysis computing now, by its index in the running evaluate call.
+    partial: dict[int, float] = field(default_factory=dict)
     started_at: datetime | None = None
     finished_at: datetime | None = None
     error: JobError | None = None
@@ -94,7 +106,13 @@ class Job:
                 id=self.id,
                 kind=self.kind,
                 status=self.status,
-                progress=JobProgress(done=self.done, total=self.total, message=self.message),
+                progress=JobProgress(
+                    done=self.done,
+                    total=self.total,
+                    message=self.message,
+                    fraction=self.fraction,
+                    phase=self.phase,
+                ),
                 created_at=self.created_at,
                 started_at=self.started_at,
                 finished_at=self.finished_at,
@@ -111,8 +129,19 @@ class Job:
                 return False
             self.status, self.result, self.error = status, result, error
             self.finished_at = _now()
+            self.partial.clear()
+            self.phase = ""
+            if status == "succeeded":
+                self.fraction = 1.0
         self.finished.set()
         return True
+
+    def advance(self) -> None:
+        """Recompute ``fraction`` from the units done and the shares computing, never lower
+        (caller holds the lock)."""
+        if self.total > 0:
+            share = (self.done + sum(self.partial.values())) / self.total
+            self.fraction = max(self.fraction, min(1.0, share))
 
 
 class JobContext:
@@ -134,6 +163,18 @@ class JobContext:
         """Report ``done`` of ``total`` units."""
         with self._job.lock:
             self._job.done, self._job.total, self._job.message = done, total, message
+            self._job.advance()
+
+    def _point_progress(self, index: int, count: int, report: Progress) -> None:
+        """A report of the core from the analysis ``index`` (of ``count``) computing now."""
+        where = f"analysis {index + 1} of {count}: " if count > 1 else ""
+        speeds = f" ({report.done}/{report.total})" if report.total > 1 else ""
+        with self._job.lock:
+            if self._job.status in FINISHED or index not in self._job.partial:
+                return  # a late report of a finished point
+            self._job.partial[index] = report.fraction
+            self._job.phase = f"{where}{report.phase}{speeds}"
+            self._job.advance()
 
     def evaluate(
         self,
@@ -158,7 +199,7 @@ class JobContext:
             thread_name_prefix=f"rjcalc-job-{self._job.id[:8]}",
         )
         pending = {
-            executor.submit(self._one, analysis, request, run): i
+            executor.submit(self._one, analysis, request, run, i, len(requests)): i
             for i, request in enumerate(requests)
         }
         try:
@@ -167,7 +208,12 @@ class JobContext:
                 timeout = max(0.0, min(POLL_S, self.deadline - time.monotonic()))
                 finished, _ = wait_futures(pending, timeout=timeout, return_when=FIRST_COMPLETED)
                 for future in finished:
-                    results[pending.pop(future)] = future.result()
+                    index = pending.pop(future)
+                    results[index] = future.result()
+                    with self._job.lock:
+                        self._job.partial.pop(index, None)
+                        if not self._job.partial:
+                            self._job.phase = ""
                     if on_point is not None:
                         on_point(len(requests) - len(pending), len(requests))
         except BaseException:
@@ -175,12 +221,23 @@ class JobContext:
             raise
         finally:
             executor.shutdown(wait=False, cancel_futures=True)
+            with self._job.lock:
+                self._job.partial.clear()
+                self._job.phase = ""
         return results  # type: ignore[return-value]
 
-    def _one(self, analysis: str, request: Req, run: Callable[[Req], Out]) -> Out | PointError:
+    def _one(
+        self, analysis: str, request: Req, run: Callable[[Req], Out], index: int, count: int
+    ) -> Out | PointError:
+        with self._job.lock:
+            self._job.partial[index] = 0.0
         try:
             value, _ = self._scheduler.result(
-                analysis, request, partial(run, request), watch=self._job.watch
+                analysis,
+                request,
+                partial(run, request),
+                watch=self._job.watch,
+                progress=partial(self._point_progress, index, count),
             )
         except WorkCancelled:
             raise JobStopped("cancelled") from None  # only this job's own cancel reaches here

@@ -20,6 +20,8 @@ from typing import TypeVar
 
 from pydantic import BaseModel
 
+from rjcalc.progress import ProgressCallback
+
 from . import workers
 from .cache import ResultCache, canonical_key
 from .cancellation import Watch
@@ -54,6 +56,7 @@ class Scheduler:
         *,
         local: bool = False,
         watch: Watch | None = None,
+        progress: ProgressCallback | None = None,
     ) -> tuple[M, bool]:
         """``(response model, cache hit)`` for a validated request.
 
@@ -61,12 +64,14 @@ class Scheduler:
         of other cached results). ``watch``: the job this work is for (:class:`Watch`); without
         one the computation takes a slot of the heavy-computation semaphore. A computation
         this caller shared but did not cancel itself (another job's) is computed again.
+        ``progress`` receives the core's reports while this caller's computation runs (not
+        when it waits for another caller's).
         """
         key = canonical_key(analysis, request)
         while True:
             try:
                 value, hit = self.cache.get_or_compute(
-                    key, lambda: self._run(analysis, compute, local, watch)
+                    key, lambda: self._run(analysis, compute, local, watch, progress)
                 )
             except WorkCancelled:
                 if watch is not None and watch.cancelled.is_set():
@@ -75,7 +80,14 @@ class Scheduler:
             self.metrics.cache.labels(result="hit" if hit else "miss").inc()
             return value, hit  # type: ignore[return-value]
 
-    def _run(self, analysis: str, compute: Callable[[], M], local: bool, watch: Watch | None) -> M:
+    def _run(
+        self,
+        analysis: str,
+        compute: Callable[[], M],
+        local: bool,
+        watch: Watch | None,
+        progress: ProgressCallback | None,
+    ) -> M:
         if local:
             return compute()
         # the time limit counts from here: waiting for a slot and for a worker counts too
@@ -88,7 +100,8 @@ class Scheduler:
         self.metrics.heavy_running.inc()
         started = time.perf_counter()
         try:
-            future = self.workers.submit(compute, max(deadline - time.monotonic(), MIN_TASK_S))
+            timeout = max(deadline - time.monotonic(), MIN_TASK_S)
+            future = self.workers.submit(compute, timeout, progress)
             if watch is not None:
                 watch.track(future)
             return workers.wait(future, deadline, limit, what)

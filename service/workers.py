@@ -15,6 +15,11 @@ worker and turns any exception that still would not survive the trip into a plai
 ``RuntimeError`` carrying its type and message (it is a bug either way, and it must not break
 the pool's result channel).
 
+A task can report its progress (:mod:`rjcalc.progress`) to a callback in this process:
+:meth:`WorkerPool.submit` with ``progress=`` runs it under :func:`rjcalc.progress.reporting`
+in the worker, sending the reports through the pool's :class:`~rjcalc_service.progress_relay.
+ProgressRelay`.
+
 One pool per process and size (:func:`shared`), created on first use and shared by every app of
 the process; each app holds it from start-up to shutdown (:meth:`WorkerPool.acquire` starts the
 workers in the background, :meth:`WorkerPool.release`). When the last app lets go the workers
@@ -40,8 +45,10 @@ from typing import TypeVar
 from pebble import ProcessExpired, ProcessFuture, ProcessPool
 
 from rjcalc.errors import InputError
+from rjcalc.progress import ProgressCallback, reporting, throttled
 
 from .errors import DeadlineExceeded, LimitExceeded, NotFound, ServiceBusy, WorkCancelled
+from .progress_relay import REPORT_INTERVAL_S, Channel, ProgressRelay
 
 logger = logging.getLogger("service.workers")
 T = TypeVar("T")
@@ -93,10 +100,13 @@ def portable(exc: BaseException) -> BaseException:
     return exc
 
 
-def _call(task: Callable[[], T]) -> T:
-    """Run ``task`` in the worker; an exception leaves only in a form that unpickles."""
+def _call(task: Callable[[], T], channel: Channel | None = None) -> T:
+    """Run ``task`` in the worker, its progress reported to ``channel`` (throttled); an
+    exception leaves only in a form that unpickles."""
+    report = None if channel is None else throttled(channel.send, REPORT_INTERVAL_S)
     try:
-        return task()
+        with reporting(report):
+            return task()
     except Exception as exc:
         safe = portable(exc)
         if safe is exc:
@@ -126,20 +136,32 @@ class WorkerPool:
         self._holders = 0
         self._lock = threading.Lock()
         self._linger: threading.Timer | None = None
+        self._context = multiprocessing.get_context("forkserver")
+        self._context.set_forkserver_preload(PRELOAD)
+        self.relay = ProgressRelay(self._context)
 
     def _running_pool(self) -> ProcessPool:
         with self._lock:
             if self._pool is None or not self._pool.active:
-                context = multiprocessing.get_context("forkserver")
-                context.set_forkserver_preload(PRELOAD)
                 self._pool = ProcessPool(
-                    max_workers=self.size, initializer=_start_worker, context=context
+                    max_workers=self.size, initializer=_start_worker, context=self._context
                 )
             return self._pool
 
-    def submit(self, task: Callable[[], T], timeout: float | None) -> ProcessFuture[T]:
-        """Schedule ``task``; past ``timeout`` seconds of running its worker is ended."""
-        return self._running_pool().schedule(_call, args=(task,), timeout=timeout)
+    def submit(
+        self,
+        task: Callable[[], T],
+        timeout: float | None,
+        progress: ProgressCallback | None = None,
+    ) -> ProcessFuture[T]:
+        """Schedule ``task``; past ``timeout`` seconds of running its worker is ended. The core's
+        reports while it runs go to ``progress`` (in a thread of this process)."""
+        if progress is None:
+            return self._running_pool().schedule(_call, args=(task,), timeout=timeout)
+        channel = self.relay.open(progress)
+        future = self._running_pool().schedule(_call, args=(task, channel), timeout=timeout)
+        future.add_done_callback(lambda _: self.relay.close(channel))
+        return future
 
     def run(self, task: Callable[[], T], timeout: float, what: str = "the computation") -> T:
         """``task()`` computed in a worker, waiting for it; :class:`DeadlineExceeded` past
@@ -171,12 +193,14 @@ class WorkerPool:
                 return
             pool, self._pool = self._pool, None
         _end(pool)
+        self.relay.stop()
 
     def shutdown(self) -> None:
-        """End the workers now (running tasks are stopped)."""
+        """End the workers now (running tasks are stopped) and the progress relay."""
         with self._lock:
             pool, self._pool = self._pool, None
         _end(pool)
+        self.relay.stop()
 
 
 def _end(pool: ProcessPool | None) -> None:

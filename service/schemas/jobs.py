@@ -34,11 +34,25 @@ class PointError(JobError):
 
 
 class JobProgress(OutModel):
-    """How far the job is: ``done`` of ``total`` units (sweep points, evaluations)."""
+    """How far the job is: ``done`` of ``total`` units (sweep points, evaluations), and within
+    the analyses computing now (``fraction``, ``phase``)."""
 
     done: int = Field(ge=0)
     total: int = Field(ge=0)
     message: str = ""
+    fraction: float = Field(
+        0.0,
+        ge=0.0,
+        le=1.0,
+        description="Share of the job done: the units done plus the share done of each "
+        "analysis computing now (as its core reports it); never goes back",
+    )
+    phase: str = Field(
+        "",
+        description="What the latest analysis computing reports, e.g. 'analysis 3 of 7: whirl "
+        "search: tori from the Neimark-Sacker points (120/400)' (speeds done of the phase); "
+        "empty when nothing is computing",
+    )
 
 
 class JobOut(OutModel, Generic[R]):

@@ -239,11 +239,15 @@ function shown(promise) {
 
 // ---- running -----------------------------------------------------------------------------
 
+// The bar moves within a point too (`fraction`: points done plus the share of those computing);
+// the text says what a point computing is doing (`phase`, as the core reports it).
 function showProgress(job) {
+  const { done, total, fraction, phase } = job.progress;
   $("progress-box").hidden = false;
-  $("progress").max = Math.max(job.progress.total, 1);
-  $("progress").value = job.progress.done;
-  $("progress-text").textContent = `${job.progress.done} / ${job.progress.total} points, ${job.status}`;
+  $("progress").max = Math.max(total, 1);
+  $("progress").value = Math.max(done, (fraction ?? 0) * total);
+  const doing = phase ? `; ${phase}` : "";
+  $("progress-text").textContent = `${done} / ${total} points, ${job.status}${doing}`;
 }
 
 async function compute(name, request) {

@@ -4,6 +4,8 @@ The reference for every analysis is the HTTP API itself (``TestClient`` on ``cre
 the CLI promises the API's numbers for the same request body, without a server. The physics
 behind those numbers is tested against closed forms and published values in ``tests/core``
 and the routes' tests; here we test that the CLI is the same service, and its exit codes.
+The ``jobs`` commands talk to a real server on a free port (``live_server_factory``), with an
+API key required.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import re
 import socket
 import subprocess
 import sys
@@ -208,6 +211,9 @@ def test_valid_input_that_cannot_be_computed_exits_3(api: TestClient) -> None:
         (("bearing", "-"), "{not json", "json_invalid"),
         (("bearing", "/nonexistent/spec.json"), None, "file"),
         (("bearing", "-", "--format", "csv"), json.dumps(BEARING_BODY), "format"),
+        (("bearing", "-", "--format", "png"), json.dumps(BEARING_BODY), "format"),
+        (("afc",), None, "missing"),
+        (("stability", "-", "--set", "speed"), json.dumps(STABILITY_BODY), "set"),
     ],
 )
 def test_unusable_input_exits_2(args: tuple[str, ...], stdin: str | None, kind: str) -> None:
@@ -250,3 +256,207 @@ def test_serve_answers_livez_on_the_given_port() -> None:
     finally:
         server.terminate()
         server.wait(timeout=15)
+
+
+# --- every analysis, presets as bodies, plots -----------------------------------------------------
+
+PRESET = "lund-rigid-rotor"  # horizontal, rigid supports: a stability map in milliseconds
+
+
+@pytest.fixture(scope="module")
+def preset(api: TestClient) -> dict[str, Any]:
+    return api.get(f"/v1/presets/{PRESET}").json()
+
+
+def test_zones_gives_the_api_answer(tmp_path: Path, api: TestClient) -> None:
+    done = run_cli("zones", write_json(tmp_path / "spec.json", AFC_BODY))
+    assert done.returncode == 0, done.stderr
+    expected = api.post("/v1/zones", json=AFC_BODY)
+    assert expected.status_code == 200
+    assert json.loads(done.stdout) == expected.json()
+
+
+def test_a_preset_name_is_a_body(api: TestClient, preset: dict[str, Any]) -> None:
+    done = run_cli("stability", "--preset", PRESET, "--set", "speed.points=25")
+    assert done.returncode == 0, done.stderr
+    speed = {**preset["speed"], "points": 25}
+    expected = api.post("/v1/stability", json={"system": preset["system"], "speed": speed})
+    assert json.loads(done.stdout) == expected.json()
+
+
+def test_a_preset_file_is_taken_as_its_system_and_speed(
+    tmp_path: Path, api: TestClient, preset: dict[str, Any]
+) -> None:
+    done = run_cli("stability", write_json(tmp_path / "preset.json", preset))
+    assert done.returncode == 0, done.stderr
+    assert f"is the preset '{PRESET}': taking its system and speed" in done.stderr
+    body = {"system": preset["system"], "speed": preset["speed"]}
+    assert json.loads(done.stdout) == api.post("/v1/stability", json=body).json()
+
+
+def test_a_preset_without_the_speed_it_needs_names_the_field() -> None:
+    done = run_cli("bearing", "--preset", PRESET)  # a bearing point needs its own speed_rpm
+    assert done.returncode == 2
+    detail = json.loads(done.stderr)["detail"]
+    assert detail == [{"loc": ["body", "speed_rpm"], "msg": "Field required", "type": "missing"}]
+
+
+@pytest.mark.parametrize(("fmt", "magic"), [("svg", b"<svg"), ("png", b"\x89PNG\r\n\x1a\n")])
+def test_plots_are_the_renderers(tmp_path: Path, fmt: str, magic: bytes) -> None:
+    spec = write_json(tmp_path / "spec.json", STABILITY_BODY)
+    out = tmp_path / f"campbell.{fmt}"
+    done = run_cli("stability", spec, "--format", fmt, "-o", str(out))
+    assert done.returncode == 0, done.stderr
+    data = out.read_bytes()
+    assert magic in data[:400]  # the SVG's root element follows its XML prolog and comments
+
+
+def test_a_format_without_a_plot_names_those_with_one() -> None:
+    done = run_cli("bearing", "-", "--format", "svg", stdin=json.dumps(BEARING_BODY))
+    assert done.returncode == 2
+    [error] = json.loads(done.stderr)["detail"]
+    assert error["type"] == "format"
+    assert "AfcResponse" in error["msg"] and "StabilityResponse" in error["msg"]
+
+
+# --- progress ------------------------------------------------------------------------------------
+
+#: One tqdm frame: "<label>: <phase>:  40%|████      | 40/100 [...]".
+_FRAME = re.compile(r"rjcalc afc: (?P<phase>[^|]*?):\s+\d+%\|[^|]*\| (?P<n>[\d.]+)/(?P<total>\d+)")
+#: Speeds of the progress run: the synchronous orbit's continuation alone (no whirl search) takes
+#: a few seconds over them, and reports each accepted step.
+PROGRESS_POINTS = 60
+
+
+def test_progress_moves_while_the_core_works() -> None:
+    done = run_cli(
+        "afc", "--preset", "jeffcott-oil-whip", "--set", f"speed.points={PROGRESS_POINTS}",
+        "--set", "hbm.whirl_samples=0", "--progress",
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    frames = [m.groupdict() for m in map(_FRAME.search, done.stderr.split("\r")) if m]
+    assert frames, done.stderr
+    last = frames[-1]
+    assert last["phase"] == "AFC by method hbm" and last["n"] == last["total"] == str(
+        PROGRESS_POINTS
+    )
+    # distinct states strictly inside a phase, before the end: the bar moved while the core
+    # worked (one per accepted continuation step, drawn at most every 0.1 s: dozens on this
+    # machine; a run too fast to give 8 would not need a bar)
+    moving = {(f["phase"], f["n"]) for f in frames[:-1] if 0 < float(f["n"]) < int(f["total"])}
+    assert len(moving) >= 8, moving
+    assert any(p.startswith("synchronous orbit (harmonic balance") for p, _ in moving)
+
+
+# --- jobs, locally and on a server ----------------------------------------------------------------
+
+API_KEY = "cli-test-key"
+#: A stability sweep over support damping: three points of milliseconds each.
+SWEEP_PARAMS: dict[str, Any] = {
+    "analysis": "stability",
+    "include_results": False,
+    "parameters": [{"path": "system.support.damping_ns_per_m", "values": [300.0, 3000.0, 30000.0]}],
+}
+SWEEP_PRESET = "jeffcott-flexible-damped-supports"
+#: A small optimisation: one variable, 2 generations of 5 stability maps.
+OPTIMIZE_PARAMS: dict[str, Any] = {
+    "objective": {"kind": "threshold_speed"},
+    "variables": [
+        {"path": "system.support.damping_ns_per_m", "lower": 100, "upper": 1e5, "scale": "log"}
+    ],
+    "options": {"population": 5, "max_generations": 2},
+}
+WAIT = {"Prefer": "wait=60"}
+
+
+@pytest.fixture(scope="module")
+def server(live_server_factory: Any) -> str:
+    """The URL of a real server that wants an API key."""
+    settings = Settings(warm_presets=False, api_keys=API_KEY)
+    url: str = live_server_factory(create_app(settings)).url
+    return url
+
+
+def _api_job(api: TestClient, kind: str, params: dict[str, Any]) -> dict[str, Any]:
+    preset = api.get(f"/v1/presets/{SWEEP_PRESET}").json()
+    body = {"system": preset["system"], "speed": preset["speed"], **params}
+    job = api.post(f"/v1/{kind}", json=body, headers=WAIT).json()
+    assert job["status"] == "succeeded", job
+    return job
+
+
+@pytest.mark.parametrize(
+    ("kind", "params"), [("sweep", SWEEP_PARAMS), ("optimize", OPTIMIZE_PARAMS)]
+)
+def test_jobs_run_locally_give_the_api_result(
+    tmp_path: Path, api: TestClient, kind: str, params: dict[str, Any]
+) -> None:
+    spec = write_json(tmp_path / "params.json", params)
+    done = run_cli(kind, spec, "--preset", SWEEP_PRESET)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout) == _api_job(api, kind, params)["result"]
+
+
+def _jobs(server: str, *args: str, key: str | None = API_KEY) -> Run:
+    options = ["--server", server] + ([] if key is None else ["--api-key", key])
+    return run_cli("jobs", *args, *options)
+
+
+def test_jobs_submit_status_result_on_a_server(
+    tmp_path: Path, api: TestClient, server: str
+) -> None:
+    spec = write_json(tmp_path / "params.json", SWEEP_PARAMS)
+    submitted = _jobs(server, "submit", "sweep", spec, "--preset", SWEEP_PRESET, "--wait")
+    assert submitted.returncode == 0, submitted.stderr
+    job = json.loads(submitted.stdout)
+    assert job["status"] == "succeeded"
+    assert job["progress"]["fraction"] == 1.0 and job["progress"]["done"] == 3
+    assert job["result"] == _api_job(api, "sweep", SWEEP_PARAMS)["result"]
+    status = _jobs(server, "status", "sweep", job["id"])
+    assert status.returncode == 0, status.stderr
+    assert json.loads(status.stdout)["id"] == job["id"]
+    result = _jobs(server, "result", "sweep", job["id"])
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout) == job["result"]
+
+
+def test_a_job_on_a_server_can_be_cancelled(tmp_path: Path, server: str) -> None:
+    # harmonic-balance AFCs with their whirl search: seconds a point, still running when cancelled
+    params = {
+        "analysis": "afc",
+        "parameters": [{"path": "system.rotor.unbalance_m", "values": [1e-6, 2e-6, 3e-6, 4e-6]}],
+    }
+    spec = write_json(tmp_path / "params.json", params)
+    submitted = _jobs(server, "submit", "sweep", spec, "--preset", "jeffcott-oil-whip")
+    assert submitted.returncode == 0, submitted.stderr
+    job = json.loads(submitted.stdout)
+    assert job["status"] in {"queued", "running"}
+    early = _jobs(server, "result", "sweep", job["id"])
+    assert early.returncode == 3
+    assert json.loads(early.stderr)["detail"][0]["type"] == "not_finished"
+    cancelled = _jobs(server, "cancel", "sweep", job["id"])
+    assert cancelled.returncode == 0, cancelled.stderr
+    assert json.loads(cancelled.stdout)["status"] == "cancelled"
+    result = _jobs(server, "result", "sweep", job["id"])
+    assert result.returncode == 3
+    assert json.loads(result.stderr)["detail"][0]["type"] == "cancelled"
+
+
+def test_a_job_without_the_key_is_refused_with_the_servers_answer(server: str) -> None:
+    done = _jobs(server, "status", "sweep", "0" * 32, key=None)
+    assert done.returncode == 2
+    answer = httpx.get(f"{server}/v1/sweep/{'0' * 32}")
+    assert answer.status_code == 401
+    assert json.loads(done.stderr)["detail"] == answer.json()["detail"]
+
+
+def test_an_unknown_job_is_the_servers_404(server: str) -> None:
+    done = _jobs(server, "status", "optimize", "f" * 32)
+    assert done.returncode == 2
+    assert json.loads(done.stderr)["detail"][0]["type"] == "not_found"
+
+
+def test_no_server_exits_4() -> None:
+    done = run_cli("jobs", "status", "sweep", "abc", "--server", f"http://127.0.0.1:{_free_port()}")
+    assert done.returncode == 4
+    assert "no answer from the server" in json.loads(done.stderr)["detail"][0]["msg"]

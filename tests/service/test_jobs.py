@@ -103,6 +103,38 @@ def test_points_are_computed_through_the_cache_with_progress() -> None:
     assert engine.jobs.submit("test", requests[1], _sweep(requests), cost=1.0) is again
 
 
+#: A run-up of 12 speeds of 400 revolutions: about 2 s of time integration in one worker,
+#: reported speed by speed (at most every 0.2 s, the relay's throttle).
+RUN_UP_SPEEDS = 12
+
+
+def test_progress_moves_within_a_point_and_names_its_phase() -> None:
+    engine = _engine()
+    run_up = TransientRequest.model_validate(
+        {
+            "system": HORIZONTAL_RIGID,
+            "speed": {"start_rpm": 1000, "stop_rpm": 6000, "points": RUN_UP_SPEEDS},
+            "revolutions": 400,
+        }
+    )
+    run = _sweep([run_up], "transient", analyses.run_transient)
+    job = engine.jobs.submit("test", run_up, run, cost=1.0, total=1)
+    seen = []
+    deadline = time.monotonic() + JOB_WAIT_S
+    while not job.finished.is_set() and time.monotonic() < deadline:
+        seen.append(job.view(JobOut[Total]).progress)
+        time.sleep(0.02)
+    assert _wait(job).status == "succeeded"
+    within = [p for p in seen if p.done == 0 and 0.0 < p.fraction < 1.0]
+    assert within, "the fraction never moved while the only point was computing"
+    assert all(p.phase.startswith("run-up: time integration (") for p in within)
+    assert any(f"/{RUN_UP_SPEEDS})" in p.phase for p in within)
+    fractions = [p.fraction for p in seen]
+    assert fractions == sorted(fractions)  # never goes back
+    final = job.view(JobOut[Total]).progress
+    assert (final.done, final.fraction, final.phase) == (1, 1.0, "")
+
+
 def test_a_failing_point_comes_back_as_point_error() -> None:
     engine = _engine()
     heavy = BearingRequest.model_validate(  # 1e5 N on this bearing at 100 rpm: contact

@@ -377,6 +377,12 @@ def test_a_running_sweep_can_be_cancelled(page: Page, server: Any) -> None:
     page.wait_for(
         "/ 15 points/.test(document.getElementById('progress-text').textContent)", 30, "progress"
     )
+    # the core's report of the point computing: its phase and speeds done (job progress.phase)
+    page.wait_for(
+        "/analysis \\d+ of 15: /.test(document.getElementById('progress-text').textContent)",
+        30,
+        "the phase of a point",
+    )
     _shot(page, "08-sweep-running")
     page.evaluate("document.getElementById('cancel').click()")
     page.wait_for("/cancelled/.test(document.getElementById('status').textContent)", 30, "cancel")
