@@ -232,8 +232,7 @@ def _named_preset(name: str) -> dict[str, Any]:
     try:
         return analyses.preset_detail(name).model_dump(mode="json")
     except NotFound as exc:
-        msg = exc.message
-        raise CliInputError([{"loc": ["preset"], "msg": msg, "type": "not_found"}]) from exc
+        raise _error(["preset"], exc.message, "not_found") from exc
 
 
 def _set_field(body: dict[str, Any], assignment: str) -> None:
@@ -292,7 +291,7 @@ def validate(request_type: type[BaseModel], body: Any) -> BaseModel:
                     "loc": ["body", *without_tags(err["loc"])],
                     "msg": str(err["msg"]),
                     "type": err["type"],
-                }  # fmt: skip
+                }
                 for err in exc.errors()
             ]
         ) from exc
@@ -308,9 +307,17 @@ def check_format(name: str, response_type: type[BaseModel], fmt: str) -> None:
     if fmt == "csv" and not hasattr(response_type, "csv_table"):
         raise _error(["format"], f"{name} has no CSV form", "format")
     if fmt in ("svg", "png") and response_type.__name__ not in render.PLOTTERS:
-        plotted = ", ".join(sorted(render.PLOTTERS))
-        msg = f"{name} has no plot ({fmt}); the results with one: {plotted}"
+        msg = f"{name} has no plot ({fmt}); the commands with one: {', '.join(_plotted())}"
         raise _error(["format"], msg, "format")
+
+
+def _plotted() -> list[str]:
+    """The commands whose result the renderer can plot."""
+    from . import render
+
+    results = {name: Analysis.named(name).response_type for name in ANALYSES}
+    results |= {name: JobKind.named(name).result_type for name in JOB_KINDS}
+    return [name for name, result in results.items() if result.__name__ in render.PLOTTERS]
 
 
 def render_result(result: BaseModel, fmt: str) -> bytes:

@@ -168,12 +168,13 @@ class JobContext:
     def _point_progress(self, index: int, count: int, report: Progress) -> None:
         """A report of the core from the analysis ``index`` (of ``count``) computing now."""
         where = f"analysis {index + 1} of {count}: " if count > 1 else ""
+        branch = f" [{report.branch}]" if report.branch else ""
         speeds = f" ({report.done}/{report.total})" if report.total > 1 else ""
         with self._job.lock:
             if self._job.status in FINISHED or index not in self._job.partial:
                 return  # a late report of a finished point
             self._job.partial[index] = report.fraction
-            self._job.phase = f"{where}{report.phase}{speeds}"
+            self._job.phase = f"{where}{report.phase}{branch}{speeds}"
             self._job.advance()
 
     def evaluate(

@@ -63,7 +63,13 @@ def test_stability_points_equal_single_calls_and_progress_reaches_total(
 ) -> None:
     base = _preset_system(client)
     job = _sweep(client, _damping_sweep(base, DAMPINGS))
-    assert job["progress"] == {"done": 3, "total": 3, "message": "points computed"}
+    assert job["progress"] == {
+        "done": 3,
+        "total": 3,
+        "message": "points computed",
+        "fraction": 1.0,
+        "phase": "",
+    }
     assert job["kind"] == "sweep" and job["finished_at"] >= job["started_at"]
     result = job["result"]
     assert result["parameters"] == [{"path": "system.support.damping_ns_per_m", "values": DAMPINGS}]

@@ -316,7 +316,8 @@ def test_a_format_without_a_plot_names_those_with_one() -> None:
     assert done.returncode == 2
     [error] = json.loads(done.stderr)["detail"]
     assert error["type"] == "format"
-    assert "AfcResponse" in error["msg"] and "StabilityResponse" in error["msg"]
+    assert error["msg"].startswith("bearing has no plot (svg); the commands with one: ")
+    assert {"afc", "stability", "transient"} <= set(error["msg"].split(": ")[1].split(", "))
 
 
 # --- progress ------------------------------------------------------------------------------------

@@ -32,6 +32,7 @@ import dataclasses
 import numpy as np
 import numpy.typing as npt
 
+from .. import progress
 from ..errors import RjcalcError
 from ..hbm.aft import FourierBasis, synthesis_matrix
 from ..hbm.balance import HarmonicBalance, HbmAfc, newton, reference_force, segment
@@ -309,15 +310,16 @@ def torus_families(
             continue
         where = f"from the Neimark–Sacker point at {speed_text(event.speed)}"
         try:
-            start = neimark_sacker_start(system, hbm, event.speed, bounds)
-            if start is None:
-                failed.append(f"{where}: no small torus found")
-                continue
-            born = add(torus_problem(system, START_HARMONICS, bounds[1]), start)
-            if born is None:
-                continue
-            for beyond in across_the_wall(system, born, speeds):
-                add(torus_problem(system, born.harmonics, bounds[1]), beyond)
+            with progress.phase("whirl search: torus family", speeds.size, branch=where):
+                start = neimark_sacker_start(system, hbm, event.speed, bounds)
+                if start is None:
+                    failed.append(f"{where}: no small torus found")
+                    continue
+                born = add(torus_problem(system, START_HARMONICS, bounds[1]), start)
+                if born is None:
+                    continue
+                for beyond in across_the_wall(system, born, speeds):
+                    add(torus_problem(system, born.harmonics, bounds[1]), beyond)
         except (RjcalcError, np.linalg.LinAlgError) as exc:
             failed.append(f"{where}: {exc}")
     return families, failed

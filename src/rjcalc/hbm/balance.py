@@ -643,9 +643,11 @@ def _growth_rates(problem: HarmonicBalance, sweep: Sweep) -> npt.NDArray[np.floa
     else:
         screen, _ = problem.resized(problem.basis.truncated(screened), sweep.u[0])
         u_screen = sweep.u[:, : screen.size]
-    rates = np.array(
-        [_critical_exponent(screen, u_screen[k], float(speeds[k])).real for k in range(speeds.size)]
-    )
+    rates = np.empty(speeds.size)
+    with progress.phase("Hill stability of the orbits", speeds.size):
+        for i in range(speeds.size):
+            rates[i] = _critical_exponent(screen, u_screen[i], float(speeds[i])).real
+            progress.step(i + 1)
     if screen is not problem:
         for k in np.flatnonzero(np.abs(rates) < HILL_MARGIN * speeds):
             rates[k] = _critical_exponent(problem, sweep.u[k], float(speeds[k])).real
@@ -769,9 +771,9 @@ def hbm_afc(
             problem, sweep = continued(h)
     if sweep.speeds.size == 0:
         return HbmAfc([], [], h, problem.basis.samples, None, sweep.status, sweep.message)
-    with progress.phase("synchronous orbit: truncation check and Hill stability", 1):
+    with progress.phase("synchronous orbit: truncation check", 1):
         change = truncation_change(problem, sweep)
-        branch, events = branch_of(problem, sweep)
+    branch, events = branch_of(problem, sweep)
     message = sweep.message
     if change >= CONVERGENCE_RTOL:
         message += f"; truncation not converged (doubling H changes amplitudes by {change:.2g})"
