@@ -10,6 +10,7 @@ API key required.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -27,6 +28,7 @@ import pytest
 from fastapi.testclient import TestClient
 from service_cases import VERTICAL_SYSTEM
 
+from rjcalc_service import cli
 from rjcalc_service.config import Settings
 from rjcalc_service.main import create_app
 
@@ -72,6 +74,17 @@ def run_cli(*args: str, stdin: str | None = None) -> Run:
     )
     out = done.stdout.decode()
     return Run(done.returncode, done.stdout, out, done.stderr.decode())
+
+
+def run_main(*args: str) -> Run:
+    """``rjcalc ARGS`` in this process (``rjcalc_service.cli.main``): for runs that compute
+    nothing locally, without the second of imports a new process takes."""
+    out, err = io.BytesIO(), io.StringIO()
+    stdout = io.TextIOWrapper(out, encoding="utf-8")
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(err):
+        code = cli.main(list(args))
+    stdout.flush()
+    return Run(code, out.getvalue(), out.getvalue().decode(), err.getvalue())
 
 
 def write_json(path: Path, body: Any) -> str:
@@ -211,9 +224,6 @@ def test_valid_input_that_cannot_be_computed_exits_3(api: TestClient) -> None:
         (("bearing", "-"), "{not json", "json_invalid"),
         (("bearing", "/nonexistent/spec.json"), None, "file"),
         (("bearing", "-", "--format", "csv"), json.dumps(BEARING_BODY), "format"),
-        (("bearing", "-", "--format", "png"), json.dumps(BEARING_BODY), "format"),
-        (("afc",), None, "missing"),
-        (("stability", "-", "--set", "speed"), json.dumps(STABILITY_BODY), "set"),
     ],
 )
 def test_unusable_input_exits_2(args: tuple[str, ...], stdin: str | None, kind: str) -> None:
@@ -294,8 +304,18 @@ def test_a_preset_file_is_taken_as_its_system_and_speed(
     assert json.loads(done.stdout) == api.post("/v1/stability", json=body).json()
 
 
+@pytest.mark.parametrize(
+    ("args", "kind"),
+    [(("afc",), "missing"), (("stability", "--preset", PRESET, "--set", "speed"), "set")],
+)
+def test_a_body_must_be_given_and_set_well(args: tuple[str, ...], kind: str) -> None:
+    done = run_main(*args)
+    assert done.returncode == 2 and done.stdout == ""
+    assert json.loads(done.stderr)["detail"][0]["type"] == kind
+
+
 def test_a_preset_without_the_speed_it_needs_names_the_field() -> None:
-    done = run_cli("bearing", "--preset", PRESET)  # a bearing point needs its own speed_rpm
+    done = run_main("bearing", "--preset", PRESET)  # a bearing point needs its own speed_rpm
     assert done.returncode == 2
     detail = json.loads(done.stderr)["detail"]
     assert detail == [{"loc": ["body", "speed_rpm"], "msg": "Field required", "type": "missing"}]
@@ -305,14 +325,14 @@ def test_a_preset_without_the_speed_it_needs_names_the_field() -> None:
 def test_plots_are_the_renderers(tmp_path: Path, fmt: str, magic: bytes) -> None:
     spec = write_json(tmp_path / "spec.json", STABILITY_BODY)
     out = tmp_path / f"campbell.{fmt}"
-    done = run_cli("stability", spec, "--format", fmt, "-o", str(out))
+    done = run_main("stability", spec, "--format", fmt, "-o", str(out))
     assert done.returncode == 0, done.stderr
     data = out.read_bytes()
     assert magic in data[:400]  # the SVG's root element follows its XML prolog and comments
 
 
 def test_a_format_without_a_plot_names_those_with_one() -> None:
-    done = run_cli("bearing", "-", "--format", "svg", stdin=json.dumps(BEARING_BODY))
+    done = run_main("bearing", "--preset", PRESET, "--set", "speed_rpm=3000", "--format", "svg")
     assert done.returncode == 2
     [error] = json.loads(done.stderr)["detail"]
     assert error["type"] == "format"
@@ -359,7 +379,7 @@ SWEEP_PARAMS: dict[str, Any] = {
     "parameters": [{"path": "system.support.damping_ns_per_m", "values": [300.0, 3000.0, 30000.0]}],
 }
 SWEEP_PRESET = "jeffcott-flexible-damped-supports"
-#: A small optimisation: one variable, 2 generations of 5 stability maps.
+#: A small optimisation: one variable, 2 generations of 5 stability maps (milliseconds each).
 OPTIMIZE_PARAMS: dict[str, Any] = {
     "objective": {"kind": "threshold_speed"},
     "variables": [
@@ -400,7 +420,7 @@ def test_jobs_run_locally_give_the_api_result(
 
 def _jobs(server: str, *args: str, key: str | None = API_KEY) -> Run:
     options = ["--server", server] + ([] if key is None else ["--api-key", key])
-    return run_cli("jobs", *args, *options)
+    return run_main("jobs", *args, *options)
 
 
 def test_jobs_submit_status_result_on_a_server(
@@ -458,6 +478,8 @@ def test_an_unknown_job_is_the_servers_404(server: str) -> None:
 
 
 def test_no_server_exits_4() -> None:
-    done = run_cli("jobs", "status", "sweep", "abc", "--server", f"http://127.0.0.1:{_free_port()}")
+    done = run_main(
+        "jobs", "status", "sweep", "abc", "--server", f"http://127.0.0.1:{_free_port()}"
+    )
     assert done.returncode == 4
     assert "no answer from the server" in json.loads(done.stderr)["detail"][0]["msg"]
