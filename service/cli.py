@@ -517,9 +517,9 @@ def _local_job(args: argparse.Namespace) -> bytes:
             while not job.finished.wait(PROGRESS_REFRESH_S):
                 bar.job(job.view(kind.job_type).progress.model_dump())
         state = job.view(kind.job_type).model_dump(mode="json")
-    finally:
+    finally:  # the workers end with the process (or linger for the next app of this process)
         engine.jobs.shutdown()
-        engine.workers.shutdown()
+        engine.workers.release()
     return render_result(_finished(kind, state), args.format)
 
 

@@ -77,8 +77,9 @@ def run_cli(*args: str, stdin: str | None = None) -> Run:
 
 
 def run_main(*args: str) -> Run:
-    """``rjcalc ARGS`` in this process (``rjcalc_service.cli.main``): for runs that compute
-    nothing locally, without the second of imports a new process takes."""
+    """``rjcalc ARGS`` in this process (``rjcalc_service.cli.main``), without the second of
+    imports a new process takes: for runs that compute nothing here, or whose work goes to the
+    worker pool (shared with the apps of this process)."""
     out, err = io.BytesIO(), io.StringIO()
     stdout = io.TextIOWrapper(out, encoding="utf-8")
     with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(err):
@@ -413,7 +414,8 @@ def test_jobs_run_locally_give_the_api_result(
     tmp_path: Path, api: TestClient, kind: str, params: dict[str, Any]
 ) -> None:
     spec = write_json(tmp_path / "params.json", params)
-    done = run_cli(kind, spec, "--preset", SWEEP_PRESET)
+    # in this process: the command's job runs on the worker pool this process already has
+    done = run_main(kind, spec, "--preset", SWEEP_PRESET)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout) == _api_job(api, kind, params)["result"]
 
