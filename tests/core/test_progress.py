@@ -111,3 +111,19 @@ def test_afc_reports_its_phases_and_speeds(afc_reports: tuple[list[Progress], ob
     assert len(inside) > 10
     for r in reports:
         assert 0 <= r.done <= r.total and 0.0 <= r.fraction <= 1.0
+
+
+def test_the_optimiser_reports_its_generations() -> None:
+    from rjcalc.studies.optimize import Evaluation, Variable, minimize_design
+
+    def bowl(designs: np.ndarray) -> list[Evaluation]:  # minimum 0 at (1, -1/2), closed form
+        return [Evaluation((a - 1.0) ** 2 + (b + 0.5) ** 2) for a, b in designs]
+
+    reports: list[Progress] = []
+    variables = [Variable("a", -2, 2), Variable("b", -2, 2)]
+    options = {"max_generations": 6, "population": 8, "tolerance": 1e-12}  # never converges
+    watched = minimize_design(bowl, variables, progress=reports.append, **options)
+    plain = minimize_design(bowl, variables, **options)
+    assert [r.done for r in reports] == list(range(7))  # the start, then each generation
+    assert {(r.phase, r.total) for r in reports} == {("optimisation: generations", 6)}
+    assert_array_equal(watched.x, plain.x)  # same seed, same run: the reports change nothing
