@@ -63,7 +63,13 @@ def test_stability_points_equal_single_calls_and_progress_reaches_total(
 ) -> None:
     base = _preset_system(client)
     job = _sweep(client, _damping_sweep(base, DAMPINGS))
-    assert job["progress"] == {"done": 3, "total": 3, "message": "points computed"}
+    assert job["progress"] == {
+        "done": 3,
+        "total": 3,
+        "message": "points computed",
+        "fraction": 1.0,
+        "phase": "",
+    }
     answers = job_representations(client, job, rows=len(DAMPINGS))
     assert b"threshold speed [rpm]" in answers["image/svg+xml"]
     header, rows = parse_csv(answers["text/csv"].decode())
