@@ -11,11 +11,12 @@ PORT ?= 8000
 HOST ?= 127.0.0.1
 CHROMIUM := /usr/bin/chromium
 WRK := /usr/bin/wrk
+REDIS_SERVER := /usr/bin/redis-server
 LOCK := requirements/service.lock
 LOCK_VENV := .lock-venv
 LINTED := $(wildcard src service tests benchmarks examples scripts)
 
-.PHONY: install serve test lint typecheck format browser wrk openapi lock bench load paper clean
+.PHONY: install serve test lint typecheck format browser wrk redis openapi lock bench load paper clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -59,6 +60,9 @@ browser:
 wrk:
 	$(call apt_tool,wrk,$(WRK),benchmarks/load.py and tests/benchmarks/)
 
+redis:
+	$(call apt_tool,redis-server,$(REDIS_SERVER),tests/service/test_redis.py and benchmarks/redis_overhead.py)
+
 lint: install
 	$(BIN)/ruff check $(LINTED)
 	$(BIN)/ruff format --check $(LINTED)
@@ -71,7 +75,7 @@ format: install
 	$(BIN)/ruff check --fix $(LINTED)
 	$(BIN)/ruff format $(LINTED)
 
-test: install browser wrk lint typecheck
+test: install browser wrk redis lint typecheck
 	$(BIN)/python -m pytest
 
 # openapi/openapi.json is a checked-in artefact; tests/service/test_openapi_is_current.py fails on drift.

@@ -4,8 +4,10 @@ Keys are canonical strings (:func:`canonical_key`): the analysis name, the valid
 sorted-key JSON, and the model version (:mod:`rjcalc_service.version`), so equal requests written
 differently (key order, ``1`` vs ``1.0``, defaults omitted) share an entry, and a change of the
 core or of the service invalidates all. Concurrent requests for a key being computed wait for
-that computation (a per-key future) instead of starting their own. An entity tag (:func:`etag`)
-names one representation of one entry; :func:`entity_tags` reads a client's ``If-None-Match``.
+that computation (a per-key future) instead of starting their own; with a shared store
+(:mod:`rjcalc_service.storage`: Redis) a lease per key makes that hold across processes too.
+An entity tag (:func:`etag`) names one representation of one entry; :func:`entity_tags` reads
+a client's ``If-None-Match``.
 """
 
 from __future__ import annotations
@@ -13,13 +15,13 @@ from __future__ import annotations
 import hashlib
 import json
 import threading
-from collections import OrderedDict
 from collections.abc import Callable
 from concurrent.futures import Future
-from typing import Any, Generic, TypeVar
+from typing import Generic, TypeVar
 
 from pydantic import BaseModel
 
+from .storage import CacheStore, MemoryCache
 from .version import MODEL_VERSION
 
 T = TypeVar("T")
@@ -48,32 +50,27 @@ def entity_tags(header: str | None) -> set[str]:
 
 
 class ResultCache(Generic[T]):
-    """LRU cache of at most ``maxsize`` results (0: nothing kept, concurrent calls still merged)."""
+    """Results by key, computed once: in an in-memory LRU of at most ``maxsize`` results (0:
+    nothing kept, concurrent calls still merged), or in ``store`` (Redis, shared by replicas)."""
 
-    def __init__(self, maxsize: int) -> None:
-        self.maxsize = maxsize
-        self._store: OrderedDict[str, T] = OrderedDict()
+    def __init__(self, maxsize: int = 0, *, store: CacheStore[T] | None = None) -> None:
+        self._store: CacheStore[T] = MemoryCache(maxsize) if store is None else store
         self._pending: dict[str, Future[T]] = {}
         self._lock = threading.Lock()
 
     def __len__(self) -> int:
-        with self._lock:
-            return len(self._store)
+        return len(self._store)
 
     def __contains__(self, key: str) -> bool:
-        with self._lock:
-            return key in self._store
+        return key in self._store
 
     def get_or_compute(self, key: str, compute: Callable[[], T]) -> tuple[T, bool]:
         """``(value, hit)``: the stored value, a running computation's value, or a new one.
 
         ``hit`` is False only for the call that computed. An exception in ``compute`` reaches
-        every waiting caller and nothing is stored.
+        every caller waiting in this process, and nothing is stored.
         """
         with self._lock:
-            if key in self._store:
-                self._store.move_to_end(key)
-                return self._store[key], True
             pending = self._pending.get(key)
             if pending is None:
                 future: Future[T] = Future()
@@ -81,22 +78,29 @@ class ResultCache(Generic[T]):
         if pending is not None:
             return pending.result(), True
         try:
-            value = compute()
+            value, hit = self._stored_or_computed(key, compute)
         except BaseException as exc:
             with self._lock:
                 self._pending.pop(key, None)
             future.set_exception(exc)
             raise
-        with self._lock:  # store and retire the future together: no window for a recompute
+        with self._lock:  # retired after the store holds the value: no window for a recompute
             self._pending.pop(key, None)
-            self._store_value(key, value)
         future.set_result(value)
-        return value, False
+        return value, hit
 
-    def _store_value(self, key: str, value: Any) -> None:
-        if self.maxsize == 0:
-            return
-        self._store[key] = value
-        self._store.move_to_end(key)
-        while len(self._store) > self.maxsize:
-            self._store.popitem(last=False)
+    def _stored_or_computed(self, key: str, compute: Callable[[], T]) -> tuple[T, bool]:
+        """The stored value, or ``compute()`` under the key's lease (another process holding
+        it computes the same key: wait for its value, or for the lease to end)."""
+        while True:
+            value = self._store.get(key)
+            if value is not None:
+                return value, True
+            if self._store.claim(key):
+                try:
+                    value = compute()
+                    self._store.put(key, value)
+                finally:
+                    self._store.release(key)
+                return value, False
+            self._store.wait_for(key)

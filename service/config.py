@@ -95,6 +95,24 @@ class Settings(BaseSettings):
         "",
         description="Comma-separated origins allowed by CORS (* for any); empty: CORS off",
     )
+    redis_url: str = Field(
+        "",
+        description="Redis holding the result cache and the job records, shared by every "
+        "replica (redis://host:6379/0); empty: both in this process's memory",
+    )
+    redis_cache_ttl_s: int = Field(
+        86_400, ge=1, description="How long a cached result stays in Redis [s]"
+    )
+    redis_job_ttl_s: int = Field(
+        86_400, ge=60, description="How long a job record stays in Redis after its last change [s]"
+    )
+    redis_max_value_bytes: int = Field(
+        16_000_000,
+        ge=1024,
+        le=500_000_000,  # Redis's own limit of one value is 512 MB
+        description="Largest compressed result kept in Redis [bytes]: a larger cached result is "
+        "not cached, a larger job result fails its job (result_too_large)",
+    )
 
 
 @lru_cache

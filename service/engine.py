@@ -3,7 +3,8 @@
 :class:`Engine` only composes; each part does one job in its own module: the deployment's
 limits (:mod:`~rjcalc_service.limits`), the cache and worker pool that compute each request once
 and in time (:mod:`~rjcalc_service.scheduler`), the background jobs
-(:mod:`~rjcalc_service.jobs`), the metrics, and the readiness that the warm-up sets. The HTTP
+(:mod:`~rjcalc_service.jobs`), both kept where :func:`~rjcalc_service.storage.open_stores`
+says (memory, or Redis), the metrics, and the readiness that the warm-up sets. The HTTP
 answers built on them live above, in :mod:`~rjcalc_service.analysis_http` and
 :mod:`~rjcalc_service.job_http`.
 """
@@ -11,6 +12,7 @@ answers built on them live above, in :mod:`~rjcalc_service.analysis_http` and
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 
 from . import workers
 from .config import Settings
@@ -18,6 +20,7 @@ from .jobs import JobStore
 from .limits import Limits
 from .metrics import Metrics
 from .scheduler import Scheduler
+from .storage import open_stores
 
 
 class Engine:
@@ -28,10 +31,14 @@ class Engine:
         self.metrics = metrics
         self.limits = Limits(settings)
         self.workers = workers.shared(settings.workers)
-        self.scheduler = Scheduler(settings, metrics, self.workers)
+        stores = open_stores(settings)
+        self.scheduler = Scheduler(settings, metrics, self.workers, stores.cache)
         #: The scheduler's entry point, for the callers that need a result, not an answer
         #: (the warm-up, the views of cached results, the tests).
         self.result = self.scheduler.result
-        self.jobs = JobStore(settings, self.scheduler, self.limits)
+        self.jobs = JobStore(settings, self.scheduler, self.limits, stores.jobs)
+        #: External services this app needs, by name, each with a check "answers now"
+        #: (``/readyz`` lists those that do not).
+        self.dependencies: dict[str, Callable[[], bool]] = stores.dependencies
         self.ready = threading.Event()
         self.warm_failures: list[str] = []

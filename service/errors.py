@@ -10,6 +10,8 @@ Every error body has the same shape, FastAPI's own: ``{"detail": [{"loc", "msg",
   :class:`~rjcalc.RjcalcError` -> 422 with its ``type`` (nothing was computed)
 * a computation past its wall-clock limit -> 504 (``deadline_exceeded``; the work was stopped)
 * all kept jobs still running        -> 503 with ``Retry-After`` (``busy``)
+* Redis (``RJCALC_REDIS_URL``) not answering -> 503 with ``Retry-After``
+  (``dependency_unavailable``)
 * a body over the size limit         -> 413 (``body_too_large``, :mod:`rjcalc_service.body_limit`)
 * anything else is a bug: :class:`rjcalc_service.logging.RequestContextMiddleware` logs it with the
   request id and its traceback and answers :func:`internal_error` (500, no internals). Tests show
@@ -101,12 +103,14 @@ class WorkCancelled(Exception):
 
 
 class ServiceBusy(Exception):
-    """Every slot of a bounded resource is taken by unfinished work: 503 with Retry-After."""
+    """Every slot of a bounded resource is taken by unfinished work, or a service this one
+    needs does not answer (``kind`` ``dependency_unavailable``): 503 with Retry-After."""
 
-    def __init__(self, message: str, retry_after_s: int) -> None:
+    def __init__(self, message: str, retry_after_s: int, kind: str = "busy") -> None:
         super().__init__(message)
         self.message = message
         self.retry_after_s = retry_after_s
+        self.kind = kind
 
 
 def api_location(core_field: str) -> list[str | int]:
@@ -184,7 +188,7 @@ def error_detail(exc: BaseException) -> dict[str, object] | None:
     if isinstance(exc, DeadlineExceeded):
         return {"loc": ["body"], "msg": exc.message, "type": "deadline_exceeded"}
     if isinstance(exc, ServiceBusy):
-        return {"loc": [], "msg": exc.message, "type": "busy"}
+        return {"loc": [], "msg": exc.message, "type": exc.kind}
     if isinstance(exc, InputError):
         loc = api_location(exc.field)
         return {"loc": loc, "msg": f"`{location_text(loc)}`: {exc.message}", "type": "input_error"}
@@ -219,7 +223,7 @@ def _core_failure(request: Request, exc: Exception) -> JSONResponse:
 
 def _busy(request: Request, exc: Exception) -> JSONResponse:
     assert isinstance(exc, ServiceBusy)
-    response = error_response(request, 503, [{"loc": [], "msg": exc.message, "type": "busy"}])
+    response = error_response(request, 503, [{"loc": [], "msg": exc.message, "type": exc.kind}])
     response.headers["Retry-After"] = str(exc.retry_after_s)
     return response
 

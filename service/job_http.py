@@ -16,6 +16,7 @@ from typing import Any
 from fastapi import APIRouter, Request, Response
 from fastapi.responses import JSONResponse
 
+from .deps import get_engine
 from .errors import error_response
 from .jobs import POLL_S, Job
 from .schemas.jobs import JobOut
@@ -34,12 +35,15 @@ def prefer_wait(header: str | None) -> float:
 
 async def respond_job(http: Request, job: Job, model: type[JobOut[Any]]) -> Response:
     """The HTTP answer about ``job`` (POST, GET): after waiting up to ``Prefer: wait`` seconds
-    (without holding a thread), 200 with the job once it has finished, else 202; ``Location``
-    names the job."""
+    (without holding a thread; the record is read again each poll, as a shared store's copy
+    changes on another replica), 200 with the job once it has finished, else 202;
+    ``Location`` names the job."""
     wait_s = prefer_wait(http.headers.get("prefer"))
     end = time.monotonic() + wait_s
+    jobs = get_engine(http).jobs
     while not job.finished.is_set() and time.monotonic() < end:
         await asyncio.sleep(min(POLL_S, max(0.0, end - time.monotonic())))
+        job = jobs.current(job)
     headers = {"Location": f"/v1/{job.kind}/{job.id}"}
     if wait_s:
         headers["Preference-Applied"] = f"wait={wait_s:g}"

@@ -9,7 +9,9 @@ the outstanding work (queued tasks dropped, running worker processes ended).
 
 :class:`JobStore` (``engine.jobs``) keeps at most ``settings.max_jobs`` jobs and starts each
 canonical request once; a :class:`Job` is one job's record (status, progress, result or error,
-its :class:`~rjcalc_service.cancellation.Watch`). The HTTP answers about jobs are
+its :class:`~rjcalc_service.cancellation.Watch`). The records live in a
+:class:`~rjcalc_service.storage.JobRecords`: this process's memory by default, or Redis, where
+every replica answers about every job. The HTTP answers about jobs are
 :mod:`rjcalc_service.job_http`'s.
 """
 
@@ -19,7 +21,6 @@ import logging
 import threading
 import time
 import uuid
-from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor
 from concurrent.futures import wait as wait_futures
@@ -33,11 +34,12 @@ from pydantic import BaseModel
 from .cache import canonical_key
 from .cancellation import Watch
 from .config import Settings
-from .errors import NotFound, ServiceBusy, WorkCancelled, error_detail
+from .errors import NotFound, WorkCancelled, error_detail
 from .limits import Limits
 from .scheduler import Scheduler
 from .schemas.common import OutModel
 from .schemas.jobs import JobError, JobOut, JobProgress, JobStatus, PointError
+from .storage import FINISHED, JobRecords
 
 logger = logging.getLogger("service.jobs")
 Req = TypeVar("Req", bound=BaseModel)
@@ -47,12 +49,13 @@ __all__ = ["Job", "JobContext", "JobStopped", "JobStore", "PointError"]
 
 #: How often a waiting coordinator looks at its job's cancellation and deadline [s].
 POLL_S = 0.05
-#: ``Retry-After`` when every kept job is still running [s].
-BUSY_RETRY_AFTER_S = 10
-FINISHED: frozenset[str] = frozenset({"succeeded", "failed", "cancelled"})
-#: A job an identical request is given instead of a new one: a failed or cancelled one (which
-#: may have failed on a busy machine, past its deadline) is started again.
-REUSABLE: frozenset[str] = frozenset({"queued", "running", "succeeded"})
+#: The error of a job whose service process stopped before the job finished.
+INTERRUPTED = JobError(
+    loc=[],
+    msg="the service process running this job stopped (shutdown, restart or crash) before it "
+    "finished; submit the request again (the points already computed are cached)",
+    type="interrupted",
+)
 
 
 class JobStopped(Exception):
@@ -69,7 +72,8 @@ def _now() -> datetime:
 
 @dataclass
 class Job:
-    """One job's state (read it through :meth:`view`)."""
+    """One job's state (read it through :meth:`view`). ``result`` is the result model, or its
+    JSON form when the record was read back from a shared store."""
 
     id: str
     kind: str
@@ -82,7 +86,7 @@ class Job:
     started_at: datetime | None = None
     finished_at: datetime | None = None
     error: JobError | None = None
-    result: OutModel | None = None
+    result: OutModel | dict[str, Any] | None = None
     watch: Watch = field(default_factory=Watch)
     finished: threading.Event = field(default_factory=threading.Event)
     lock: threading.Lock = field(default_factory=threading.Lock)
@@ -101,6 +105,14 @@ class Job:
                 error=self.error,
                 result=self.result,
             )
+
+    def start(self) -> bool:
+        """Move from queued to running; False if the job already finished (cancelled)."""
+        with self.lock:
+            if self.status in FINISHED:
+                return False
+            self.status, self.started_at = "running", _now()
+            return True
 
     def finish(
         self, status: JobStatus, *, result: OutModel | None = None, error: JobError | None = None
@@ -193,15 +205,15 @@ class JobContext:
 
 
 class JobStore:
-    """The jobs of one app (``engine.jobs``)."""
+    """The jobs of one app (``engine.jobs``), kept in ``records``."""
 
-    def __init__(self, settings: Settings, scheduler: Scheduler, limits: Limits) -> None:
+    def __init__(
+        self, settings: Settings, scheduler: Scheduler, limits: Limits, records: JobRecords
+    ) -> None:
         self._settings = settings
         self._scheduler = scheduler
         self._limits = limits
-        self._jobs: OrderedDict[str, Job] = OrderedDict()
-        self._by_key: dict[str, str] = {}
-        self._lock = threading.Lock()
+        self.records = records
 
     def submit(
         self,
@@ -216,51 +228,33 @@ class JobStore:
         canonical request (unless that one failed or was cancelled). Refuses ``cost`` beyond the job
         budget (422) and a new job when all ``max_jobs`` kept ones still run (503)."""
         self._limits.check_job_budget(cost, kind)
-        key = canonical_key(kind, request)
-        with self._lock:
-            existing = self._jobs.get(self._by_key.get(key, ""))
-            if existing is not None and existing.status in REUSABLE:
-                return existing
-            self._make_room(self._settings.max_jobs)
-            job = Job(id=uuid.uuid4().hex, kind=kind, key=key, total=total)
-            self._jobs[job.id] = job
-            self._by_key[key] = job.id
-        thread = threading.Thread(
-            target=self._coordinate, args=(job, run), name=f"rjcalc-job-{job.id[:8]}", daemon=True
-        )
-        thread.start()
+        new = Job(id=uuid.uuid4().hex, kind=kind, key=canonical_key(kind, request), total=total)
+        job = self.records.add(new, self._settings.max_jobs)
+        if job is new:
+            thread = threading.Thread(
+                target=self._coordinate,
+                args=(job, run),
+                name=f"rjcalc-job-{job.id[:8]}",
+                daemon=True,
+            )
+            thread.start()
         return job
 
-    def _make_room(self, max_jobs: int) -> None:
-        """Drop finished jobs, oldest first, until one more fits (caller holds the lock)."""
-        while len(self._jobs) >= max_jobs:
-            oldest = next((j for j in self._jobs.values() if j.status in FINISHED), None)
-            if oldest is None:
-                raise ServiceBusy(
-                    f"all {max_jobs} jobs this service keeps are still running; retry later "
-                    "or cancel one (DELETE)",
-                    BUSY_RETRY_AFTER_S,
-                )
-            del self._jobs[oldest.id]
-            if self._by_key.get(oldest.key) == oldest.id:
-                del self._by_key[oldest.key]
-
     def _coordinate(self, job: Job, run: Callable[[JobContext], OutModel]) -> None:
-        with job.lock:
-            if job.status in FINISHED:  # cancelled before it started
-                return
-            job.status, job.started_at = "running", _now()
+        if not self.records.start(job):  # cancelled before it started
+            return
         try:
             result = run(JobContext(self._settings, self._scheduler, job))
         except JobStopped as stop:
-            job.finish(
+            self.records.finish(
+                job,
                 "failed" if stop.reason == "deadline" else "cancelled",
                 error=self._stopped_error(stop),
             )
         except Exception as exc:
-            job.finish("failed", error=self._failure(job, exc))
+            self.records.finish(job, "failed", error=self._failure(job, exc))
         else:
-            job.finish("succeeded", result=result)
+            self.records.finish(job, "succeeded", result=result)
 
     def _stopped_error(self, stop: JobStopped) -> JobError:
         if stop.reason == "cancelled":
@@ -283,8 +277,7 @@ class JobStore:
 
     def get(self, kind: str, job_id: str) -> Job:
         """The job ``job_id`` of ``kind``; :class:`NotFound` (404) if this service has none."""
-        with self._lock:
-            job = self._jobs.get(job_id)
+        job = self.records.get(job_id)
         if job is None or job.kind != kind:
             raise NotFound(
                 ("path", "job_id"),
@@ -293,17 +286,23 @@ class JobStore:
             )
         return job
 
+    def current(self, job: Job) -> Job:
+        """The latest record of ``job`` (the same live object in memory), or ``job`` itself
+        if it was dropped meanwhile."""
+        return self.records.get(job.id) or job
+
     def cancel(self, kind: str, job_id: str) -> Job:
         """Cancel a queued or running job (its work is stopped); a finished job is unchanged."""
         job = self.get(kind, job_id)
-        if job.finish("cancelled", error=self._stopped_error(JobStopped("cancelled"))):
+        error = self._stopped_error(JobStopped("cancelled"))
+        if self.records.finish(job, "cancelled", error=error):
             job.watch.cancel()
-        return job
+        return self.current(job)
 
     def shutdown(self) -> None:
-        """Cancel every unfinished job (app shutdown)."""
-        with self._lock:
-            jobs = list(self._jobs.values())
-        for job in jobs:
-            if job.finish("cancelled", error=self._stopped_error(JobStopped("cancelled"))):
+        """Stop every unfinished job of this process (app shutdown): it fails as
+        :data:`INTERRUPTED`, which a shared store keeps for every replica to report."""
+        for job in self.records.running_here():
+            if self.records.finish(job, "failed", error=INTERRUPTED):
                 job.watch.cancel()
+        self.records.close()

@@ -16,7 +16,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from pydantic import BaseModel
 
@@ -27,6 +27,7 @@ from .config import Settings
 from .errors import DeadlineExceeded, WorkCancelled
 from .metrics import Metrics
 from .schemas.common import OutModel
+from .storage import CacheStore
 
 M = TypeVar("M", bound=OutModel)
 
@@ -37,10 +38,16 @@ MIN_TASK_S = 0.05
 class Scheduler:
     """The result cache, the worker pool and the slots that share it out, of one app."""
 
-    def __init__(self, settings: Settings, metrics: Metrics, pool: workers.WorkerPool) -> None:
+    def __init__(
+        self,
+        settings: Settings,
+        metrics: Metrics,
+        pool: workers.WorkerPool,
+        store: CacheStore[Any],
+    ) -> None:
         self.settings = settings
         self.metrics = metrics
-        self.cache: ResultCache[OutModel] = ResultCache(settings.cache_size)
+        self.cache: ResultCache[OutModel] = ResultCache(store=store)
         self.workers = pool
         self.heavy = threading.BoundedSemaphore(settings.heavy_concurrency)
         #: Worker tasks of all jobs together: one worker stays free for single requests.

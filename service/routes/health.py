@@ -22,13 +22,27 @@ async def livez() -> Health:
 @router.get(
     "/readyz",
     response_model=Health,
-    responses={503: {"model": Health, "description": "Presets are still warming up"}},
+    responses={
+        503: {
+            "model": Health,
+            "description": "Presets are still warming up, or a dependency (Redis) is down",
+        }
+    },
 )
 async def readyz(engine: EngineDep) -> Response:
-    """Ready once the presets' results are warm in the cache."""
-    ready = engine.ready.is_set()
-    body = Health(status="ready" if ready else "warming", failures=list(engine.warm_failures))
-    return JSONResponse(body.model_dump(mode="json"), status_code=200 if ready else 503)
+    """Ready once the presets' results are warm in the cache and every dependency answers
+    (``dependencies`` names each and its state; none is called: the state is the last known)."""
+    dependencies = {name: "up" if up() else "down" for name, up in engine.dependencies.items()}
+    warm = engine.ready.is_set()
+    status = (
+        "warming" if not warm else "unavailable" if "down" in dependencies.values() else "ready"
+    )
+    body = Health(
+        status=status,  # type: ignore[arg-type]  # one of the literals above
+        failures=list(engine.warm_failures),
+        dependencies=dependencies,  # type: ignore[arg-type]
+    )
+    return JSONResponse(body.model_dump(mode="json"), status_code=200 if status == "ready" else 503)
 
 
 @router.get(

@@ -10,9 +10,15 @@ from .common import OutModel
 
 
 class Health(OutModel):
-    """``ok`` (alive), ``ready`` or ``warming`` (presets not yet in the cache)."""
+    """``ok`` (alive), ``ready``, ``warming`` (presets not yet in the cache) or ``unavailable``
+    (a service this one needs does not answer: see ``dependencies``)."""
 
-    status: Literal["ok", "ready", "warming"]
+    status: Literal["ok", "ready", "warming", "unavailable"]
     failures: list[str] = Field(
         default_factory=list, description="Presets whose warm-up computation failed"
+    )
+    dependencies: dict[str, Literal["up", "down"]] = Field(
+        default_factory=dict,
+        description="External services the app uses (redis with RJCALC_REDIS_URL) and whether "
+        "each answers; empty when it uses none",
     )

@@ -328,7 +328,7 @@ def test_work_beyond_the_job_budget_is_refused_before_it_starts() -> None:
         body = lund_body(client)
         error = refused(client, body)
         assert error["type"] == "budget_exceeded"
-        assert not app.state.engine.jobs._jobs  # nothing was started
+        assert len(app.state.engine.jobs.records) == 0  # nothing was started
 
 
 # --- the job protocol -----------------------------------------------------------------------------
