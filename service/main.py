@@ -15,7 +15,7 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI
 from fastapi.routing import APIRoute
 
-from . import docs, errors, page, security, warmup
+from . import docs, errors, page, security, warmup, workers
 from .body_limit import BodyLimitMiddleware
 from .config import Settings, get_settings
 from .engine import Engine
@@ -36,8 +36,15 @@ def operation_id(route: APIRoute) -> str:
     return route.name
 
 
-def create_app(settings: Settings | None = None) -> FastAPI:
-    """A new application with its own settings, cache and metrics registry."""
+def create_app(settings: Settings | None = None, *, serving: bool = False) -> FastAPI:
+    """A new application with its own settings, cache and metrics registry.
+
+    ``serving``: the app uvicorn serves for the whole process (:data:`app`). Its shutdown also
+    ends the process's worker processes and their forkserver: after a SIGTERM, uvicorn ends the
+    process by raising that signal again once the app has shut down, so no ``atexit`` handler
+    runs, and a forkserver still importing then outlived the server (orphaned, forking
+    workers for nobody). Other apps (tests) leave the pool to linger for the next one.
+    """
     settings = settings or get_settings()
     configure_logging(settings.log_level)
     metrics = Metrics()
@@ -51,6 +58,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         worker.stop()
         engine.jobs.shutdown()
         engine.workers.release()
+        if serving:
+            workers.shutdown_all()
 
     app = FastAPI(
         title="rjcalc",
@@ -74,4 +83,4 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     return app
 
 
-app = create_app()
+app = create_app(serving=True)

@@ -19,7 +19,8 @@ One pool per process and size (:func:`shared`), created on first use and shared 
 the process; each app holds it from start-up to shutdown (:meth:`WorkerPool.acquire` starts the
 workers in the background, :meth:`WorkerPool.release`). When the last app lets go the workers
 end :data:`LINGER_S` later unless another app takes the pool (tests build an app per test:
-restarting the workers each time would cost ~0.4 s a test); interpreter exit ends them at once.
+restarting the workers each time would cost ~0.4 s a test); interpreter exit ends them at once,
+and the forkserver with them (:func:`end_forkserver`).
 """
 
 from __future__ import annotations
@@ -30,12 +31,14 @@ import logging
 import multiprocessing
 import os
 import pickle
+import signal
 import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import CancelledError
 from concurrent.futures.process import BrokenProcessPool
-from typing import TypeVar
+from multiprocessing import forkserver
+from typing import Any, TypeVar
 
 from pebble import ProcessExpired, ProcessFuture, ProcessPool
 
@@ -223,8 +226,29 @@ def shared(workers: int) -> WorkerPool:
 
 @atexit.register
 def shutdown_all() -> None:
-    """End every pool of this process (interpreter exit)."""
+    """End every pool of this process, then its forkserver (interpreter exit)."""
     with _pools_lock:
         pools = list(_pools.values())
     for pool in pools:
         pool.shutdown()
+    end_forkserver()
+
+
+def end_forkserver() -> None:
+    """End this process's forkserver and wait for it, if one runs.
+
+    The forkserver ends by itself when its parent's end closes its pipe, but it looks at that
+    pipe only once it has imported :data:`PRELOAD` (seconds): a server stopped meanwhile (a
+    SIGTERM soon after start-up, as ``rjcalc serve --workers 2`` gets on a restart) left it,
+    orphaned, importing and then forking. It has no public stop: the stop the standard
+    library's own tests use (close the pipe, wait) follows a SIGTERM that ends the import.
+    """
+    server: Any = forkserver._forkserver  # the process's one (private: no stop is public)
+    pid = server._forkserver_pid
+    if pid is None:
+        return
+    try:
+        os.kill(pid, signal.SIGTERM)
+    except ProcessLookupError:
+        pass  # ended already; _stop reaps it
+    server._stop()
