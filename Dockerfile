@@ -34,7 +34,8 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
 # on the first request with that L/D (about 10 s on one core), then read from there.
 # One BLAS thread per worker (rjcalc's matrices are small: threads only contend). One server
 # process (WEB_CONCURRENCY, read by uvicorn): it computes in RJCALC_WORKERS worker processes
-# (default one per core), and sweep/optimisation jobs live in the process that started them.
+# (default one per core), and sweep/optimisation jobs live in the process that started them
+# unless RJCALC_REDIS_URL names a Redis that every replica shares (compose.yaml).
 RUN groupadd --system --gid 10001 rjcalc \
     && useradd --system --uid 10001 --gid 10001 --no-create-home --shell /usr/sbin/nologin rjcalc
 RUN --mount=type=bind,from=builder,source=/wheels,target=/wheels \
