@@ -289,20 +289,31 @@ class RedisJobs:
         return int(self._redis.run(lambda r: r.zcard(f"{PREFIX}jobs")))
 
     def get(self, job_id: str) -> Job | None:
-        with self._lock:
-            local = self._local.get(job_id)
-        if local is not None:
-            return local
+        """The record in Redis; for a job running here, the live job (fresher progress),
+        stopped first if the record says another replica cancelled it."""
         record = self._record(job_id)
         fields, result = self._redis.run(
             lambda r: r.pipeline().hgetall(record).get(f"{record}:result").execute()
         )
+        with self._lock:
+            local = self._local.get(job_id)
         if not fields:
-            return None
+            return local
         job, owner = self._job(fields, result)
-        if job.status not in FINISHED and not self._alive(owner):
+        if local is not None:
+            if job.status not in FINISHED or local.status in FINISHED:
+                return local  # running here, or finished here and not yet written
+            self._stop_local(local, job.status)
+        elif job.status not in FINISHED and not self._alive(owner):
             self.finish(job, "failed", error=INTERRUPTED)
         return job
+
+    def _stop_local(self, job: Job, status: JobStatus) -> None:
+        """A job running here whose record another replica finished (a ``DELETE``)."""
+        job.finish(status)
+        job.watch.cancel()
+        with self._lock:
+            self._local.pop(job.id, None)
 
     def _alive(self, owner: str) -> bool:
         return owner == self._owner or bool(
@@ -434,10 +445,7 @@ class RedisJobs:
         for job, found in zip(running, statuses, strict=True):
             status = found.decode() if found else ""
             if status in FINISHED:
-                job.finish(cast(JobStatus, status))
-                job.watch.cancel()
-                with self._lock:
-                    self._local.pop(job.id, None)
+                self._stop_local(job, cast(JobStatus, status))
 
 
 def open_redis(settings: Settings) -> Stores:

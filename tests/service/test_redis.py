@@ -4,8 +4,9 @@ replicas (separate server processes, each with its own worker pool), as behind a
 * a job posted on replica A is polled and cancelled on replica B (its work really stops on A);
 * a result computed on A is a cache hit on B, and identical requests sent to A and B at once
   compute once (the compute counters of both replicas' /metrics sum to one);
-* after every API process restarts, a finished job is still there with its result, and a job
-  that was running is reported failed with the reason (``interrupted``), never lost;
+* after every API process restarts (one stopped gracefully, one killed), a finished job is
+  still there with its result, and a job that was running is reported failed with the reason
+  (``interrupted``), never lost;
 * with Redis stopped, requests that need it answer 503 with ``Retry-After``, ``/readyz`` names
   redis as down while ``/livez`` stays up, and the service recovers by itself once Redis is back.
 
@@ -15,8 +16,10 @@ uses request bodies of its own, so no test depends on another's cache entries.
 
 from __future__ import annotations
 
+import signal
 import threading
 from collections.abc import Iterator
+from functools import partial
 from typing import Any
 
 import httpx
@@ -78,6 +81,10 @@ def _bearing(speed_rpm: float) -> dict[str, Any]:
 def _status(client: httpx.Client, location: str) -> str:
     status: str = client.get(location).json()["status"]
     return status
+
+
+def _is_running(client: httpx.Client, location: str) -> bool:
+    return _status(client, location) == "running"
 
 
 def test_a_job_posted_on_a_is_polled_and_cancelled_on_b(
@@ -143,27 +150,34 @@ def test_identical_requests_on_a_and_b_at_once_compute_once(
     assert a.computations("transient") + b.computations("transient") == before + 1
 
 
+def _interrupted(client: httpx.Client, location: str) -> bool:
+    job = client.get(location).json()
+    return job["status"] == "failed" and job["error"]["type"] == "interrupted"
+
+
 def test_jobs_survive_a_restart_of_every_api_process(replicas: tuple[Replica, Replica]) -> None:
     a, b = replicas
-    with a.client() as on_a:
+    with a.client() as on_a, b.client() as on_b:
         done = on_a.post("/v1/sweep", json=_quick_sweep([3.0, 6.0]), headers={"prefer": "wait=60"})
         assert done.status_code == 200 and done.json()["status"] == "succeeded", done.text
-        running = on_a.post("/v1/sweep", json=_slow_sweep([5e-6, 6e-6, 7e-6, 8e-6]))
-        assert running.status_code == 202, running.text
-        wait_until(
-            lambda: _status(on_a, running.headers["location"]) == "running", JOB_WAIT_S, "running"
-        )
-    for replica in replicas:
-        replica.stop()
+        crashed = on_a.post("/v1/sweep", json=_slow_sweep([5e-6, 6e-6, 7e-6, 8e-6]))
+        stopped = on_b.post("/v1/sweep", json=_slow_sweep([9e-6, 1.1e-5, 1.2e-5, 1.3e-5]))
+        for accepted in (crashed, stopped):
+            assert accepted.status_code == 202, accepted.text
+            running = partial(_is_running, on_b, accepted.headers["location"])
+            wait_until(running, JOB_WAIT_S, "running")
+    a.stop(signal.SIGKILL)  # a crash: nothing written, its heartbeat expires (3 s)
+    b.stop()  # a graceful stop: it writes its running job's end itself
     for replica in replicas:
         replica.start()
     with b.client() as on_b:
         again = on_b.get(done.headers["location"])
         assert again.status_code == 200 and again.json() == done.json()
-        lost = on_b.get(running.headers["location"])
-        assert lost.status_code == 200, lost.text
-        assert lost.json()["status"] == "failed" and lost.json()["error"]["type"] == "interrupted"
-        assert "submit the request again" in lost.json()["error"]["msg"]
+        assert _interrupted(on_b, stopped.headers["location"])
+        message = on_b.get(stopped.headers["location"]).json()["error"]["msg"]
+        assert "submit the request again" in message
+        location = crashed.headers["location"]
+        wait_until(lambda: _interrupted(on_b, location), PROPAGATION_S, "the crash reported")
 
 
 def test_without_redis_a_clear_503_and_recovery_by_itself(
