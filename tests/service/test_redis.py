@@ -8,7 +8,9 @@ replicas (separate server processes, each with its own worker pool), as behind a
   still there with its result, and a job that was running is reported failed with the reason
   (``interrupted``), never lost;
 * with Redis stopped, requests that need it answer 503 with ``Retry-After``, ``/readyz`` names
-  redis as down while ``/livez`` stays up, and the service recovers by itself once Redis is back.
+  redis as down while ``/livez`` stays up, and the service recovers by itself once Redis is back;
+* a result larger than ``RJCALC_REDIS_MAX_VALUE_BYTES`` is not cached, and a job's fails the
+  job (``result_too_large``) rather than staying in the API's memory.
 
 The replicas and Redis are shared by the module's tests (starting them costs seconds); each test
 uses request bodies of its own, so no test depends on another's cache entries.
@@ -26,6 +28,13 @@ import httpx
 import pytest
 from redis_processes import RedisServer, Replica, wait_until
 from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM, system
+
+from rjcalc_service import analyses
+from rjcalc_service.config import Settings
+from rjcalc_service.engine import Engine
+from rjcalc_service.metrics import Metrics
+from rjcalc_service.schemas.common import OutModel
+from rjcalc_service.schemas.stability import StabilityRequest
 
 #: A job of four ~2 s time-integration points on one worker: running for several seconds.
 SLOW_POINTS = {"revolutions": 40, "steady_revolutions": 10}
@@ -203,3 +212,32 @@ def test_without_redis_a_clear_503_and_recovery_by_itself(
         wait_until(lambda: on_a.get("/readyz").status_code == 200, PROPAGATION_S, "ready again")
         answered = on_a.post("/v1/bearing", json=_bearing(3200.0))
         assert answered.status_code == 200 and answered.headers["x-cache"] == "miss"
+
+
+class _Large(OutModel):
+    """A job result of some kilobytes (numbers that do not compress away)."""
+
+    values: list[float]
+
+
+def test_results_beyond_the_size_limit_stay_out_of_redis(redis_server: RedisServer) -> None:
+    # in this process, an engine on the same Redis with the smallest value limit (1 KiB)
+    engine = Engine(
+        Settings(warm_presets=False, redis_url=redis_server.url, redis_max_value_bytes=1024),
+        Metrics(),
+    )
+    try:
+        speed = {"start_rpm": 500.0, "stop_rpm": 15000.0, "points": 120}
+        request = StabilityRequest.model_validate({"system": VERTICAL_SYSTEM, "speed": speed})
+        compute = partial(analyses.run_stability, request)
+        assert engine.result("stability", request, compute)[1] is False
+        assert engine.result("stability", request, compute)[1] is False  # not cached: too large
+        large = _Large(values=[i * 1.2345678901 for i in range(3000)])
+        job = engine.jobs.submit("test", request, lambda ctx: large, cost=1.0)
+        assert job.finished.wait(JOB_WAIT_S)
+        record = engine.jobs.get("test", job.id)
+        assert record.status == "failed" and record.result is None
+        assert record.error is not None and record.error.type == "result_too_large"
+        assert "RJCALC_REDIS_MAX_VALUE_BYTES" in record.error.msg
+    finally:
+        engine.jobs.shutdown()
