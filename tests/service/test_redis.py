@@ -36,13 +36,18 @@ from rjcalc_service.metrics import Metrics
 from rjcalc_service.schemas.common import OutModel
 from rjcalc_service.schemas.stability import StabilityRequest
 
-#: A job of four ~2 s time-integration points on one worker: running for several seconds.
-SLOW_POINTS = {"revolutions": 40, "steady_revolutions": 10}
+#: A job of four time-integration points of ~20 s each on one worker (much longer than
+#: :data:`STOP_S`, so that a stop within it is the cancel's doing, not the point's end).
+SLOW_POINTS = {"revolutions": 400, "steady_revolutions": 100}
 #: A job finishing must be seen within this [s] (generous: a loaded 2-core machine).
 JOB_WAIT_S = 60.0
 #: A cancel, a Redis outage or its end must reach the other replica within this [s]: the
 #: replicas' keeper threads look every 0.25 s.
 PROPAGATION_S = 10.0
+#: A cancelled job's running worker must be gone within this [s]: the cancel reaches it within
+#: 0.25 s, then pebble sends SIGTERM, which Python handles only once the compiled integrator
+#: returns to the interpreter, and SIGKILL 3 s later; the rest is slack for a loaded machine.
+STOP_S = 15.0
 
 
 @pytest.fixture(scope="module")
@@ -114,7 +119,7 @@ def test_a_job_posted_on_a_is_polled_and_cancelled_on_b(
         assert cancelled.json()["error"]["type"] == "cancelled"
         assert _status(on_a, location) == "cancelled"
         # A really stops the work: its heavy-computation gauge drops to zero
-        wait_until(lambda: _running(on_a) == 0, PROPAGATION_S, "A's workers stopped")
+        wait_until(lambda: _running(on_a) == 0, STOP_S, "A's workers stopped")
 
 
 def _running(client: httpx.Client) -> float:
