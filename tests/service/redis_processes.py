@@ -99,8 +99,8 @@ class Replica:
     def start(self) -> None:
         sock = socket.socket()
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        # accepted connections inherit it: a short answer is not held for the client's
-        # delayed acknowledgement (40 ms) between its headers and its body, two writes
+        # as on the sockets uvicorn binds itself (connections inherit it): a short answer is
+        # not held for the client's delayed acknowledgement (40 ms) between its two writes
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         sock.bind((LOOPBACK, 0))
         sock.listen(64)
