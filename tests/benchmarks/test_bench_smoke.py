@@ -177,3 +177,19 @@ def test_rotor_quick_prints_its_table(tmp_path):
         assert math.isfinite(ratio) and ratio > 0, row
     assert number(rows[0][column["agreement"]]) < 1e-4
     assert number(rows[1][column["agreement"]]) < AGREEMENT_GOAL
+
+
+def test_redis_overhead_tiny_run_prints_both_cases(tmp_path):
+    """20 hits per case and server: the table has both rows, finite positive latencies and a
+    finite difference (its size is the benchmark's to report, not this test's to assert)."""
+    output = tmp_path / "redis.md"
+    args = ("benchmarks/redis_overhead.py", "--requests", "20", "--output", str(output))
+    printed = run_script(*args, timeout_s=300).stdout
+    header, rows = markdown_rows(printed)
+    assert [row[0] for row in rows] == ["bearing", "AFC, 400 speeds"]
+    column = {name: i for i, name in enumerate(header)}
+    for row in rows:
+        for name in ("in memory: median / p90", "in Redis: median / p90"):
+            assert 0 < number(row[column[name]]) < math.inf, row
+        assert math.isfinite(number(row[column["added"]])), row
+    assert output.read_text() == printed
