@@ -107,7 +107,9 @@ class Replica:
         self.url = f"http://{LOOPBACK}:{sock.getsockname()[1]}"
         command = [str(UVICORN), "rjcalc_service.main:app", "--fd", str(sock.fileno()),
                    "--no-access-log", "--log-level", "warning"]  # fmt: skip
-        self._process = subprocess.Popen(command, env=self.env, pass_fds=[sock.fileno()])
+        self._process = subprocess.Popen(
+            command, env=self.env, pass_fds=[sock.fileno()], start_new_session=True
+        )
         sock.close()  # the server holds its own copy
         wait_until(self._live, START_TIMEOUT_S, f"replica {self.name} answering /livez")
 
@@ -122,9 +124,14 @@ class Replica:
         return httpx.Client(base_url=self.url, timeout=timeout_s)
 
     def stop(self, sig: signal.Signals = signal.SIGTERM) -> None:
-        """Stop the server (SIGTERM: graceful, as a restart does) and wait for it."""
+        """Stop the server and wait for it: SIGTERM is graceful, as a restart; SIGKILL is a
+        crash of the whole replica (its session: the server, its forkserver and workers, as
+        when a container dies), so that no orphaned worker computes on."""
         if self._process is not None:
-            self._process.send_signal(sig)
+            if sig == signal.SIGKILL:
+                os.killpg(self._process.pid, sig)
+            else:
+                self._process.send_signal(sig)
             self._process.wait(STOP_TIMEOUT_S)
             self._process = None
 
