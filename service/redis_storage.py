@@ -12,9 +12,10 @@ Keys (all under ``rjcalc:``):
   larger result fails the job rather than living in the API's memory), both with a TTL
   (``redis_job_ttl_s``); ``jobkey:<sha256>`` the job of a canonical request; ``jobs`` a sorted
   set of ids by age, for the ``max_jobs`` bound.
-* ``replica:<id>``: a heartbeat of every process with running jobs. A record whose replica's
-  heartbeat has expired (the process stopped without saying so) is reported ``failed`` with
-  type ``interrupted``, so a job is never lost: it is finished, running, or failed with a reason.
+* ``replica:<id>``: a heartbeat of every replica (renewed every :data:`TICK_S`, expiring after
+  :data:`HEARTBEAT_TTL_MS`). A record whose replica's heartbeat has expired (the process
+  stopped without saying so) is reported ``failed`` with type ``interrupted``, so a job is
+  never lost: it is finished, running, or failed with a reason.
 
 One :class:`Connection` per app holds the client and a circuit breaker: a failed command marks
 Redis down, and while it is down every call fails at once with a 503 (``Retry-After``,
