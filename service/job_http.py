@@ -19,6 +19,7 @@ from starlette.concurrency import run_in_threadpool
 
 from . import render
 from .analysis_http import CURVE_MEDIA, not_acceptable
+from .deps import get_engine
 from .errors import error_response
 from .jobs import POLL_S, Job
 from .negotiation import JSON, negotiate
@@ -40,15 +41,18 @@ def prefer_wait(header: str | None) -> float:
 
 async def respond_job(http: Request, job: Job, model: type[JobOut[Any]]) -> Response:
     """The HTTP answer about ``job`` (POST, GET): after waiting up to ``Prefer: wait`` seconds
-    (without holding a thread), 200 with the job once it has finished, else 202; ``Location``
-    names the job. ``Accept`` may ask for the result as CSV, SVG or PNG: a job that has
-    succeeded answers 200 with its result so (:mod:`rjcalc_service.render`); one without a
-    result (queued, running, failed, cancelled) answers its JSON record, since there is nothing
-    else to show yet."""
+    (without holding a thread; the record is read again each poll, as a shared store's copy
+    changes on another replica), 200 with the job once it has finished, else 202;
+    ``Location`` names the job. ``Accept`` may ask for the result as CSV, SVG or PNG: a job
+    that has succeeded answers 200 with its result so (:mod:`rjcalc_service.render`); one
+    without a result (queued, running, failed, cancelled) answers its JSON record, since there
+    is nothing else to show yet."""
     wait_s = prefer_wait(http.headers.get("prefer"))
     end = time.monotonic() + wait_s
+    jobs = get_engine(http).jobs
     while not job.finished.is_set() and time.monotonic() < end:
         await asyncio.sleep(min(POLL_S, max(0.0, end - time.monotonic())))
+        job = jobs.current(job)
     media = negotiate(http.headers.get("accept"), CURVE_MEDIA)
     if media is None:
         return not_acceptable(http, CURVE_MEDIA)
