@@ -28,6 +28,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from rjcalc.errors import ContactError, ConvergenceError, InputError, RjcalcError
 
+from .schemas.common import ErrorBody
 from .schemas.stability import UNION_TAGS
 
 logger = logging.getLogger("service.errors")
@@ -50,12 +51,46 @@ _API_NAMES = {
 }
 _SYSTEM_PARTS = ("rotor", "bearing", "oil", "support", "orientation", "bearings")
 
-#: OpenAPI entry of the analysis routes for a computation stopped at its time limit.
-DEADLINE_RESPONSES: dict[int | str, dict[str, object]] = {
-    504: {
-        "description": "The computation ran past the time limit (RJCALC_TIME_LIMIT_S) and was "
-        "stopped; error type deadline_exceeded"
-    }
+#: OpenAPI header of the 503 ``busy`` answers.
+RETRY_AFTER_HEADER: dict[str, object] = {
+    "description": "Seconds to wait before retrying",
+    "required": True,
+    "schema": {"type": "integer", "minimum": 0},
+}
+
+
+def documented_error(
+    description: str, headers: dict[str, object] | None = None
+) -> dict[str, object]:
+    """The OpenAPI response of an error answer: the common error body (:class:`ErrorBody`),
+    so that a generated client parses it (``error`` in openapi-fetch, ``parsed`` in Python)."""
+    entry: dict[str, object] = {"model": ErrorBody, "description": description}
+    if headers:
+        entry["headers"] = headers
+    return entry
+
+
+#: OpenAPI responses of every route that takes a JSON body, as the handlers below send them.
+BODY_ERRORS: dict[int | str, dict[str, object]] = {
+    400: documented_error("The body is not well-formed JSON; error type json_invalid"),
+    413: documented_error(
+        "The body is larger than this service's limit (RJCALC_MAX_BODY_BYTES); error type "
+        "body_too_large"
+    ),
+    422: documented_error(
+        "Refused before any work: `loc` names the field and `msg` the allowed range or form; "
+        "`type` says what kind (pydantic's own for one field, relation_error for two fields "
+        "that disagree, limit_exceeded / budget_exceeded for this service's limits, "
+        "convergence_error / contact_error when the physics has no answer)"
+    ),
+}
+
+#: OpenAPI response of a 503 ``busy`` (:class:`ServiceBusy`), with its ``Retry-After``.
+BUSY_RESPONSE: dict[int | str, dict[str, object]] = {
+    503: documented_error(
+        "Busy: the work could not be taken now; error type busy, retry after Retry-After s",
+        {"Retry-After": RETRY_AFTER_HEADER},
+    )
 }
 
 

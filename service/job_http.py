@@ -2,8 +2,9 @@
 
 :func:`respond_job` answers about a job of the store (:mod:`rjcalc_service.jobs`): ``202`` with
 ``Location`` while it runs, ``200`` once it has finished, waiting up to ``Prefer: wait=N`` seconds
-for it (RFC 7240) without holding a thread. :func:`job_responses` documents those answers in
-OpenAPI, and :func:`refuse_other_methods` gives a job resource its 405 with ``Allow``.
+for it (RFC 7240) without holding a thread. :func:`job_responses` and :data:`JOB_OPENAPI` document
+those answers and the ``Prefer`` header in OpenAPI, and :func:`refuse_other_methods` gives a job
+resource its 405 with ``Allow``.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from typing import Any
 from fastapi import APIRouter, Request, Response
 from fastapi.responses import JSONResponse
 
-from .errors import error_response
+from .errors import BODY_ERRORS, BUSY_RESPONSE, documented_error, error_response
 from .jobs import POLL_S, Job
 from .schemas.jobs import JobOut
 
@@ -48,14 +49,71 @@ async def respond_job(http: Request, job: Job, model: type[JobOut[Any]]) -> Resp
     return JSONResponse(body, status_code=status, headers=headers)
 
 
-def job_responses(model: type[JobOut[Any]]) -> dict[int | str, dict[str, Any]]:
-    """OpenAPI responses of the job routes (``responses=`` of POST and GET)."""
+#: OpenAPI ``Prefer`` parameter of every job route (:func:`prefer_wait`).
+PREFER: dict[str, Any] = {
+    "name": "Prefer",
+    "in": "header",
+    "required": False,
+    "description": f"wait=N (RFC 7240): answer 200 with the finished job if it finishes within "
+    f"N s (at most {MAX_WAIT_S:g}), else 202 as without it; other preferences are ignored",
+    "schema": {"type": "string"},
+    "example": "wait=30",
+}
+#: ``openapi_extra=`` of every job route.
+JOB_OPENAPI: dict[str, Any] = {"parameters": [PREFER]}
+
+_LOCATION = {
+    "description": "The job's own resource, /v1/<kind>/<id>: poll it (GET) or cancel it (DELETE)",
+    "required": True,
+    "schema": {"type": "string"},
+}
+_PREFERENCE_APPLIED = {
+    "description": "wait=N when the request's Prefer: wait was honoured",
+    "required": False,
+    "schema": {"type": "string"},
+}
+
+
+def _links(kind: str) -> dict[str, Any]:
+    """OpenAPI links from any answer about a job to its GET and DELETE (the route functions
+    ``<kind>_job`` and ``cancel_<kind>_job``, whose names are the operation ids)."""
+    job_id = {"job_id": "$response.body#/id"}
     return {
-        200: {"model": model, "description": "The job has finished (within Prefer: wait)"},
-        202: {"model": model, "description": "The job is queued or running; poll Location"},
-        400: {"description": "The body is not well-formed JSON"},
-        404: {"description": "No such job (unknown or dropped)"},
-        503: {"description": "Every kept job is still running; retry after Retry-After s"},
+        "poll": {"operationId": f"{kind}_job", "parameters": job_id, "description": "Poll it"},
+        "cancel": {
+            "operationId": f"cancel_{kind}_job",
+            "parameters": job_id,
+            "description": "Cancel it",
+        },
+    }
+
+
+def job_responses(model: type[JobOut[Any]], kind: str, *, posted: bool) -> dict[int | str, Any]:
+    """OpenAPI responses of a job route (``responses=``): the job, 200 once finished or 202,
+    both with ``Location`` and links to the job's GET and DELETE; then the errors of a POST
+    (``posted``: body errors, 503 when every kept job is still running) or of a job resource
+    (404)."""
+    headers = {"Location": _LOCATION, "Preference-Applied": _PREFERENCE_APPLIED}
+    links = _links(kind)
+    errors: dict[int | str, Any] = (
+        BODY_ERRORS | BUSY_RESPONSE
+        if posted
+        else {404: documented_error("No such job (unknown, or dropped); error type not_found")}
+    )
+    return {
+        200: {
+            "model": model,
+            "description": "The job has finished (within Prefer: wait)",
+            "headers": headers,
+            "links": links,
+        },
+        202: {
+            "model": model,
+            "description": "The job is queued or running; poll Location",
+            "headers": headers,
+            "links": links,
+        },
+        **errors,
     }
 
 

@@ -9,8 +9,10 @@ pool (its workers end when the last app of the process shuts down).
 
 from __future__ import annotations
 
+import json
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from typing import Any
 
 from fastapi import FastAPI
 from fastapi.routing import APIRoute
@@ -34,6 +36,27 @@ or `image/png` (`Accept` header)."""
 def operation_id(route: APIRoute) -> str:
     """Clean operation ids for generated clients: the route function's name (``afc``, ...)."""
     return route.name
+
+
+#: FastAPI's own 422 body, which this service never sends (its 422 is the common ErrorBody).
+_FASTAPI_422 = "#/components/schemas/HTTPValidationError"
+
+
+def without_fastapi_422(document: dict[str, Any]) -> dict[str, Any]:
+    """``document`` without FastAPI's automatic 422 (``HTTPValidationError``) and its schemas.
+
+    FastAPI adds it to every operation with a parameter unless the route declares a 422; the
+    routes with a body declare theirs (:data:`rjcalc_service.errors.BODY_ERRORS`), and the others
+    take only a path string (a job id, a preset name) that nothing refuses, so they cannot answer
+    422 and a client should not be told they might. Idempotent."""
+    for operation in (op for item in document["paths"].values() for op in item.values()):
+        if _FASTAPI_422 in json.dumps(operation["responses"].get("422", {})):
+            del operation["responses"]["422"]
+    schemas = document.get("components", {}).get("schemas", {})
+    if _FASTAPI_422 not in json.dumps(document["paths"]):
+        for name in ("HTTPValidationError", "ValidationError"):
+            schemas.pop(name, None)
+    return document
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -66,6 +89,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     # innermost: an unauthenticated client is refused (401) before its body is looked at
     app.add_middleware(BodyLimitMiddleware, max_body_bytes=settings.max_body_bytes)
     security.install(app, settings)
+    build_openapi = app.openapi
+    app.openapi = lambda: without_fastapi_422(build_openapi())  # type: ignore[method-assign]
     app.add_middleware(RequestContextMiddleware, metrics=metrics)
     app.include_router(health.router)
     app.include_router(api_router)

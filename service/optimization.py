@@ -54,6 +54,7 @@ from .schemas.optimize import (
     ChoiceVariable,
     ConstraintOut,
     DesignPoint,
+    DesignValues,
     OptimizeRequest,
     OptimizeResult,
     RangeVariable,
@@ -421,7 +422,7 @@ class _Run:
         return self._result(result, best)
 
     def _result(self, result: Any, best: _Candidate) -> OptimizeResult:
-        design = dict(best.values)
+        design = DesignValues(dict(best.values))
         sign = -1.0 if self.maximise else 1.0
         return OptimizeResult(
             feasible=result.feasible,

@@ -6,6 +6,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from .. import analyses
+from ..errors import documented_error
 from ..schemas.catalogue import OilsResponse, PresetResponse, PresetsResponse
 
 router = APIRouter(tags=["catalogue"])
@@ -27,7 +28,7 @@ def presets() -> PresetsResponse:
 @router.get(
     "/presets/{name}",
     response_model=PresetResponse,
-    responses={404: {"description": "No preset of that name"}},
+    responses={404: documented_error("No preset of that name; error type not_found")},
 )
 def preset(name: str) -> PresetResponse:
     """One preset: its system as a request-ready body, a default speed range, and what it

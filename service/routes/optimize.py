@@ -2,22 +2,33 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Request, Response
+from typing import Annotated
+
+from fastapi import APIRouter, Body, Request, Response
 from starlette.concurrency import run_in_threadpool
 
 from .. import optimization
 from ..deps import EngineDep
-from ..job_http import job_responses, refuse_other_methods, respond_job
+from ..job_http import JOB_OPENAPI, job_responses, refuse_other_methods, respond_job
 from ..schemas.optimize import OptimizeJob, OptimizeRequest
+from . import examples
 
 router = APIRouter(tags=["optimize"])
 KIND = "optimize"
 
 
 @router.post(
-    "/optimize", response_model=OptimizeJob, status_code=202, responses=job_responses(OptimizeJob)
+    "/optimize",
+    response_model=OptimizeJob,
+    status_code=202,
+    responses=job_responses(OptimizeJob, KIND, posted=True),
+    openapi_extra=JOB_OPENAPI,
 )
-async def optimize(body: OptimizeRequest, http: Request, engine: EngineDep) -> Response:
+async def optimize(
+    body: Annotated[OptimizeRequest, Body(openapi_examples=examples.OPTIMIZE)],
+    http: Request,
+    engine: EngineDep,
+) -> Response:
     """Design optimisation as a job: the values of the design variables (support stiffness,
     damping, mass, clearance, bearing length, viscosity or oil grade) that minimise the peak
     rotor or support amplitude, or maximise the threshold speed, under constraints (minimum film
@@ -30,7 +41,12 @@ async def optimize(body: OptimizeRequest, http: Request, engine: EngineDep) -> R
     return await respond_job(http, job, OptimizeJob)
 
 
-@router.get("/optimize/{job_id}", response_model=OptimizeJob, responses=job_responses(OptimizeJob))
+@router.get(
+    "/optimize/{job_id}",
+    response_model=OptimizeJob,
+    responses=job_responses(OptimizeJob, KIND, posted=False),
+    openapi_extra=JOB_OPENAPI,
+)
 async def optimize_job(job_id: str, http: Request, engine: EngineDep) -> Response:
     """The optimisation job: status, progress (evaluations done of the most possible) and, once
     it has succeeded, its result. Honours ``Prefer: wait=N``."""
@@ -38,7 +54,10 @@ async def optimize_job(job_id: str, http: Request, engine: EngineDep) -> Respons
 
 
 @router.delete(
-    "/optimize/{job_id}", response_model=OptimizeJob, responses=job_responses(OptimizeJob)
+    "/optimize/{job_id}",
+    response_model=OptimizeJob,
+    responses=job_responses(OptimizeJob, KIND, posted=False),
+    openapi_extra=JOB_OPENAPI,
 )
 async def cancel_optimize_job(job_id: str, http: Request, engine: EngineDep) -> Response:
     """Cancel the optimisation (its running analyses are stopped); status ``cancelled``."""

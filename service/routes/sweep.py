@@ -2,20 +2,33 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Request, Response
+from typing import Annotated
+
+from fastapi import APIRouter, Body, Request, Response
 from starlette.concurrency import run_in_threadpool
 
 from .. import sweep as sweeps
 from ..deps import EngineDep
-from ..job_http import job_responses, refuse_other_methods, respond_job
+from ..job_http import JOB_OPENAPI, job_responses, refuse_other_methods, respond_job
 from ..schemas.sweep import SweepJob, SweepRequest
+from . import examples
 
 router = APIRouter(tags=["sweep"])
 KIND = "sweep"
 
 
-@router.post("/sweep", response_model=SweepJob, status_code=202, responses=job_responses(SweepJob))
-async def sweep(body: SweepRequest, http: Request, engine: EngineDep) -> Response:
+@router.post(
+    "/sweep",
+    response_model=SweepJob,
+    status_code=202,
+    responses=job_responses(SweepJob, KIND, posted=True),
+    openapi_extra=JOB_OPENAPI,
+)
+async def sweep(
+    body: Annotated[SweepRequest, Body(openapi_examples=examples.SWEEP)],
+    http: Request,
+    engine: EngineDep,
+) -> Response:
     """A family of analyses (afc, stability or zones) over one parameter of the base system,
     or a grid over two (the two-parameter stability map), computed in parallel as a job.
     Every point is checked up front like a single request (422 naming the parameter value);
@@ -26,14 +39,24 @@ async def sweep(body: SweepRequest, http: Request, engine: EngineDep) -> Respons
     return await respond_job(http, job, SweepJob)
 
 
-@router.get("/sweep/{job_id}", response_model=SweepJob, responses=job_responses(SweepJob))
+@router.get(
+    "/sweep/{job_id}",
+    response_model=SweepJob,
+    responses=job_responses(SweepJob, KIND, posted=False),
+    openapi_extra=JOB_OPENAPI,
+)
 async def sweep_job(job_id: str, http: Request, engine: EngineDep) -> Response:
     """The sweep job: status, progress (points done) and, once it has succeeded, every point.
     Honours ``Prefer: wait=N``."""
     return await respond_job(http, engine.jobs.get(KIND, job_id), SweepJob)
 
 
-@router.delete("/sweep/{job_id}", response_model=SweepJob, responses=job_responses(SweepJob))
+@router.delete(
+    "/sweep/{job_id}",
+    response_model=SweepJob,
+    responses=job_responses(SweepJob, KIND, posted=False),
+    openapi_extra=JOB_OPENAPI,
+)
 async def cancel_sweep_job(job_id: str, http: Request, engine: EngineDep) -> Response:
     """Cancel the sweep (its running analyses are stopped); status ``cancelled``."""
     return await respond_job(http, engine.jobs.cancel(KIND, job_id), SweepJob)

@@ -3,23 +3,32 @@
 from __future__ import annotations
 
 from functools import partial
+from typing import Annotated
 
-from fastapi import APIRouter, Request, Response
+from fastapi import APIRouter, Body, Request, Response
 
 from .. import analyses
 from ..analysis_http import respond
 from ..deps import EngineDep
-from ..errors import DEADLINE_RESPONSES, LimitExceeded
+from ..errors import LimitExceeded
 from ..schemas.transient import TransientRequest, TransientResponse
-from .curves import CURVE_RESPONSES
+from . import examples
+from .curves import CURVE_OPENAPI, CURVE_RESPONSES
 
 router = APIRouter(tags=["transient"])
 
 
 @router.post(
-    "/transient", response_model=TransientResponse, responses=DEADLINE_RESPONSES | CURVE_RESPONSES
+    "/transient",
+    response_model=TransientResponse,
+    responses=CURVE_RESPONSES,
+    openapi_extra=CURVE_OPENAPI,
 )
-def transient(body: TransientRequest, http: Request, engine: EngineDep) -> Response:
+def transient(
+    body: Annotated[TransientRequest, Body(openapi_examples=examples.TRANSIENT)],
+    http: Request,
+    engine: EngineDep,
+) -> Response:
     """Time integration of the full nonlinear equations at one speed (orbit, spectrum,
     classification) or a quasi-static run-up/run-down through a speed range."""
     if body.speed is not None:

@@ -1,6 +1,7 @@
 """Base models and the shared pieces of every request and response.
 
-* :class:`StrictModel` — requests: frozen, unknown fields rejected, NaN/Infinity rejected.
+* :class:`StrictModel` — requests: frozen, unknown fields rejected, NaN/Infinity rejected;
+  their schemas state a field's default as ``x-default`` (:data:`DEFAULT_KEY`), not ``default``.
 * :class:`OutModel` — responses; :class:`ErrorBody` — every error answer.
 * :class:`SpeedRange` — ``{"start_rpm", "stop_rpm", "points"}``, mapped to rad/s for the core.
 * :class:`Sanitiser` — turns core arrays into JSON lists, replacing any non-finite number by
@@ -20,8 +21,16 @@ from collections.abc import Iterable
 from typing import Annotated, Any
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
-from pydantic_core import PydanticCustomError
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    GetJsonSchemaHandler,
+    model_validator,
+)
+from pydantic.json_schema import JsonSchemaValue
+from pydantic_core import PydanticCustomError, core_schema
 
 from rjcalc.model import rpm_to_rad_s
 
@@ -52,11 +61,40 @@ def relation_error(message: str) -> PydanticCustomError:
     return PydanticCustomError(RELATION_ERROR, "{message}", {"message": message})
 
 
+#: Where a request field's default value is stated in its JSON Schema. Not ``default``:
+#: openapi-typescript (by default) types a property that has a ``default`` as always present,
+#: which is right for a response and wrong for a request, so a body that leaves the field out
+#: (the README's bearing body leaves out ``count``, ``film_model``, ...) would not type-check.
+#: The web page reads the default from here.
+DEFAULT_KEY = "x-default"
+
+
+def absent_or_null(json_type: str) -> dict[str, Any]:
+    """JSON Schema of a nullable field that one form of a ``oneOf`` leaves out: ``not`` its
+    non-null type, so only null (or nothing) passes. Not ``{"type": "null"}``: openapi-fetch's
+    request types drop a property whose only type is null, and then a body that holds the field
+    as null (a preset's system sent back, as the README does) no longer type-checks."""
+    return {"not": {"type": json_type}}
+
+
 class StrictModel(BaseModel):
     """Base of every request model: immutable, no unknown fields, finite numbers only, and
     JSON types as the document states them (strict: ``true`` or ``"3000"`` is not a number)."""
 
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False, strict=True)
+
+    @classmethod
+    def __get_pydantic_json_schema__(
+        cls, schema: core_schema.CoreSchema, handler: GetJsonSchemaHandler
+    ) -> JsonSchemaValue:
+        """The model's JSON Schema with each field's ``default`` moved to :data:`DEFAULT_KEY`
+        (after any ``json_schema_extra`` of the subclass)."""
+        reference = handler(schema)
+        resolved = handler.resolve_ref_schema(reference)
+        for field in resolved.get("properties", {}).values():
+            if "default" in field:
+                field[DEFAULT_KEY] = field.pop("default")
+        return reference
 
 
 class OutModel(BaseModel):

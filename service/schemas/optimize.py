@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import Discriminator, Field, Tag, model_validator
+from pydantic import Discriminator, Field, RootModel, Tag, model_validator
 
 from .afc import AfcResponse, HbmOptions, Method, TransientOptions
 from .common import Integer, OutModel, SpeedRange, StrictModel, relation_error
@@ -222,14 +222,19 @@ class CandidateAnalysis(OutModel):
     stability: StabilityResponse | None = Field(description="Its stability map (threshold)")
 
 
+class DesignValues(RootModel[dict[str, float | str]]):
+    """A design: the value of each design variable by its path (a number, or a name such as an
+    oil grade). A schema of its own, so that generated clients have one named class for it."""
+
+
 class OptimizeResult(OutModel):
     """The optimum (or, when nothing was feasible, the least infeasible design: no optimum)."""
 
     feasible: bool = Field(description="Some evaluated design met every constraint")
-    optimum: dict[str, float | str] | None = Field(
+    optimum: DesignValues | None = Field(
         description="The best feasible design, by path; null when none was feasible"
     )
-    design: dict[str, float | str] = Field(
+    design: DesignValues = Field(
         description="The design reported below: the optimum, or the least infeasible one"
     )
     objective_kind: ObjectiveKind

@@ -15,7 +15,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .afc import AfcResponse, HbmOptions, Method, TransientOptions, ZonesResponse
-from .common import Integer, OutModel, SpeedRange, StrictModel
+from .common import Integer, OutModel, SpeedRange, StrictModel, absent_or_null
 from .jobs import JobOut, PointError
 from .stability import StabilityResponse
 from .system import SystemIn
@@ -97,8 +97,8 @@ class SweepParameter(StrictModel):
             "oneOf": [
                 # exactly one of values / range (a "required" here made openapi-python-client
                 # drop the operation: each branch only says which of the two is null)
-                {"title": "ByValues", "properties": {"range": {"type": "null"}}},
-                {"title": "ByRange", "properties": {"values": {"type": "null"}}},
+                {"title": "ByValues", "properties": {"range": absent_or_null("object")}},
+                {"title": "ByRange", "properties": {"values": absent_or_null("array")}},
             ]
         }
     )  # fmt: skip

@@ -23,7 +23,7 @@ from rjcalc.model import (
     shaft_stiffness_from_geometry,
 )
 
-from .common import Integer, StrictModel, relation_error
+from .common import Integer, StrictModel, absent_or_null, relation_error
 
 FilmModel = Literal["short_half", "short_full", "long_half", "long_full", "finite"]
 assert set(FILM_MODELS) == set(get_args(FilmModel))  # the schema enum follows the core's list
@@ -184,14 +184,15 @@ GRADE_PATTERN = f"{_grade_pattern(oils.ISO_VG_GRADES)}|^(?:{'|'.join(PAPER_FLUID
 def _oil_forms() -> dict[str, Any]:
     """The accepted forms of an oil as JSON Schema, so that the document states what the
     validator and the catalogue enforce: a viscosity; an ISO VG grade inside the temperature
-    range of its viscosity law; a paper fluid at the one temperature the paper gives."""
+    range of its viscosity law; a paper fluid at the one temperature the paper gives. Each form
+    is titled by what it holds (generated clients name their classes after the titles)."""
     by_viscosity = {
         "title": "OilByViscosity",
         "required": ["viscosity_pa_s"],
         "properties": {
             "viscosity_pa_s": {"type": "number"},
-            "grade": {"type": "null"},
-            "temperature_c": {"type": "null"},
+            "grade": absent_or_null("string"),
+            "temperature_c": absent_or_null("number"),
         },
     }
 
@@ -200,7 +201,7 @@ def _oil_forms() -> dict[str, Any]:
             "title": title,
             "required": ["grade", "temperature_c"],
             "properties": {
-                "viscosity_pa_s": {"type": "null"},
+                "viscosity_pa_s": absent_or_null("number"),
                 "grade": {"type": "string", **grade},
                 "temperature_c": {"type": "number", **temperature},
             },
@@ -211,17 +212,28 @@ def _oil_forms() -> dict[str, Any]:
         by_range.setdefault(oils.iso_vg(number).temperature_range_c, []).append(number)
     iso = [
         by_grade(
-            f"OilByIsoGrade{i}",
+            _iso_title(numbers),
             {"pattern": _grade_pattern(numbers)},
             {"minimum": lo, "maximum": hi},
         )
-        for i, ((lo, hi), numbers) in enumerate(by_range.items())
+        for (lo, hi), numbers in by_range.items()
     ]
     paper = [
-        by_grade(f"PaperFluid{i}", {"const": f.name}, {"const": f.temperature_c})
-        for i, f in enumerate(oils.PAPER_FLUIDS)
+        by_grade(_paper_title(f.name), {"const": f.name}, {"const": f.temperature_c})
+        for f in oils.PAPER_FLUIDS
     ]
     return {"oneOf": [by_viscosity, *iso, *paper]}
+
+
+def _iso_title(numbers: list[int]) -> str:
+    """``OilByIsoVg10`` for one grade, ``OilByIsoVg22To1500`` for a run of them."""
+    span = f"{numbers[0]}" if len(numbers) == 1 else f"{numbers[0]}To{numbers[-1]}"
+    return f"OilByIsoVg{span}"
+
+
+def _paper_title(name: str) -> str:
+    """``paper-turbine-oil`` -> ``OilPaperTurbineOil``."""
+    return "Oil" + "".join(word.capitalize() for word in name.split("-"))
 
 
 class OilIn(StrictModel):

@@ -10,7 +10,16 @@ from pydantic import ConfigDict, Field, model_validator
 
 from rjcalc.model import rpm_to_rad_s
 
-from .common import MIN_RPM, Integer, OutModel, Sanitiser, SpeedRange, StrictModel, relation_error
+from .common import (
+    MIN_RPM,
+    Integer,
+    OutModel,
+    Sanitiser,
+    SpeedRange,
+    StrictModel,
+    absent_or_null,
+    relation_error,
+)
 from .system import SystemIn
 
 HZ_PER_RAD_S = 1.0 / (2.0 * np.pi)
@@ -36,8 +45,8 @@ class TransientRequest(StrictModel):
     model_config = ConfigDict(
         json_schema_extra={
             "oneOf": [
-                {"title": "OneSpeed", "properties": {"speed": {"type": "null"}}},
-                {"title": "SpeedRun", "properties": {"speed_rpm": {"type": "null"}}},
+                {"title": "OneSpeed", "properties": {"speed": absent_or_null("object")}},
+                {"title": "SpeedRun", "properties": {"speed_rpm": absent_or_null("number")}},
             ]
         }
     )

@@ -1,6 +1,6 @@
 // The page: presets, the generated form, the analyses, the plots and the outputs.
 import { ApiError, getJson, postJson, runJob } from "./api.js";
-import { errorId, fields, getAt } from "./form.js";
+import { errorId, fieldDefault, fields, getAt } from "./form.js";
 import { afcPlot, campbellPlot, sweepPlot, transientPlots, zonesPlot } from "./plots.js";
 import { csvOf, decodeShared, encodeShared, save } from "./output.js";
 
@@ -67,7 +67,7 @@ const analysis = () => $("analysis").value;
 function defaults(name, keys) {
   const found = {};
   for (const option of keys) {
-    const value = schema(name).properties[option].default;
+    const value = fieldDefault(schema(name).properties[option]);
     if (value !== undefined) found[option] = value;
   }
   return found;

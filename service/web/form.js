@@ -12,6 +12,9 @@ function resolve(doc, schema) {
   return found;
 }
 
+// A request field's default: the document states it as "x-default" (service/schemas/common.py).
+export const fieldDefault = (property) => property["x-default"];
+
 // What a property is: a number, an integer, a choice, text, an object, or one of variants.
 function describe(doc, raw) {
   const outer = resolve(doc, raw);
@@ -22,7 +25,7 @@ function describe(doc, raw) {
     nullable = rest.length < outer.anyOf.length;
     inner = rest.length === 1 ? resolve(doc, rest[0]) : { oneOf: rest };
   }
-  const meta = { nullable, title: outer.title, description: outer.description, default: outer.default };
+  const meta = { nullable, title: outer.title, description: outer.description, default: fieldDefault(outer) };
   if (inner.oneOf && !inner.properties) {
     return { ...meta, kind: "variants", variants: inner.oneOf.map((option) => resolve(doc, option)) };
   }

@@ -133,7 +133,7 @@ def test_afc_of_a_preset_through_the_generated_client(generated, client, live_se
         assert n > 0 and len(branch.rotor_amplitude_m) == n and len(branch.stable) == n
 
 
-def test_invalid_request_is_a_parsed_422(generated, client) -> None:
+def test_invalid_request_is_a_parsed_422(generated, client) -> None:  # the common ErrorBody
     models = importlib.import_module(f"{PACKAGE}.models")
     bad = json.loads(json.dumps(BEARING_BODY))
     bad["system"]["rotor"]["mass_kg"] = -1.0
@@ -142,6 +142,6 @@ def test_invalid_request_is_a_parsed_422(generated, client) -> None:
         client=client, body=models.BearingRequest.from_dict(bad)
     )
     assert answer.status_code == 422
-    assert isinstance(answer.parsed, models.HTTPValidationError)
+    assert isinstance(answer.parsed, models.ErrorBody)
     locations = [list(error.loc) for error in answer.parsed.detail]
     assert ["body", "system", "rotor", "mass_kg"] in locations

@@ -1,0 +1,77 @@
+"""An example body for every request of the API, for the OpenAPI document (``openapi_examples``
+of each route's body: ``/docs`` offers them, fuzzers try them first).
+
+They are the README's bodies: its bearing point as written there, and the bodies it builds from
+the presets (a preset's ``system`` and ``speed`` as ``GET /v1/presets/{name}`` serves them).
+``tests/service/test_generated_client.py`` checks that the bearing body is the README's.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi.openapi.models import Example
+
+from ..analyses import preset_detail
+
+#: README.md, "A bearing point needs only a system and a speed".
+BEARING_BODY: dict[str, Any] = {
+    "system": {
+        "orientation": "horizontal",
+        "rotor": {"mass_kg": 10.0, "unbalance_m": 1e-5},
+        "bearing": {"journal_diameter_m": 0.05, "length_m": 0.025, "radial_clearance_m": 5e-5},
+        "oil": {"viscosity_pa_s": 0.02},
+        "support": {"kind": "rigid"},
+    },
+    "speed_rpm": 3000,
+}
+
+
+def _preset(name: str) -> dict[str, Any]:
+    """``{"system", "speed"}`` of a preset, as the API serves them."""
+    preset = preset_detail(name).model_dump(mode="json")
+    return {"system": preset["system"], "speed": preset["speed"]}
+
+
+def _one(summary: str, value: dict[str, Any]) -> dict[str, Example]:
+    return {"readme": Example(summary=summary, value=value)}
+
+
+def _optimize_body() -> dict[str, Any]:
+    """README.md: the support damping that maximises the threshold, on stiffer supports."""
+    body = _preset("jeffcott-flexible-damped-supports")
+    body["system"]["support"]["stiffness_n_per_m"] = 5e6
+    return {
+        **body,
+        "objective": {"kind": "threshold_speed"},
+        "variables": [
+            {"path": "system.support.damping_ns_per_m", "lower": 100, "upper": 1e5, "scale": "log"}
+        ],
+    }
+
+
+BEARING = _one("A bearing point (the README's)", BEARING_BODY)
+AFC = _one(
+    "The AFC of the paper's rotor as interpreted",
+    {**_preset("paper-interpreted"), "method": "auto"},
+)
+STABILITY = _one("The stability map of Lund's rigid rotor", _preset("lund-rigid-rotor"))
+TRANSIENT = _one(
+    "Lund's rigid rotor at 6000 rpm, 100 revolutions",
+    {"system": _preset("lund-rigid-rotor")["system"], "speed_rpm": 6000, "revolutions": 100},
+)
+SWEEP = _one(
+    "The threshold speed over support damping, 7 values on a log scale",
+    {
+        **_preset("jeffcott-flexible-damped-supports"),
+        "analysis": "stability",
+        "include_results": False,
+        "parameters": [
+            {
+                "path": "system.support.damping_ns_per_m",
+                "range": {"start": 100, "stop": 1e5, "points": 7, "scale": "log"},
+            }
+        ],
+    },
+)
+OPTIMIZE = _one("The support damping that maximises the threshold speed", _optimize_body())
