@@ -10,12 +10,14 @@ BIN := $(VENV)/bin
 PORT ?= 8000
 HOST ?= 127.0.0.1
 CHROMIUM := /usr/bin/chromium
+NODE := /usr/bin/node
+NPM := /usr/bin/npm
 WRK := /usr/bin/wrk
 LOCK := requirements/service.lock
 LOCK_VENV := .lock-venv
 LINTED := $(wildcard src service tests benchmarks examples scripts)
 
-.PHONY: install serve test lint typecheck format browser wrk openapi lock bench load paper clean
+.PHONY: install serve test lint typecheck format browser wrk node openapi lock bench load paper clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -59,6 +61,12 @@ browser:
 wrk:
 	$(call apt_tool,wrk,$(WRK),benchmarks/load.py and tests/benchmarks/)
 
+# node and npm for the TypeScript client's test; the test itself installs clients/typescript's
+# pinned packages with `npm ci` (its package-lock.json) and generates the client.
+node:
+	$(call apt_tool,nodejs,$(NODE),tests/service/test_generated_client.py (TypeScript client))
+	$(call apt_tool,npm,$(NPM),tests/service/test_generated_client.py (TypeScript client))
+
 lint: install
 	$(BIN)/ruff check $(LINTED)
 	$(BIN)/ruff format --check $(LINTED)
@@ -71,7 +79,7 @@ format: install
 	$(BIN)/ruff check --fix $(LINTED)
 	$(BIN)/ruff format $(LINTED)
 
-test: install browser wrk lint typecheck
+test: install browser wrk node lint typecheck
 	$(BIN)/python -m pytest
 
 # openapi/openapi.json is a checked-in artefact; tests/service/test_openapi_is_current.py fails on drift.

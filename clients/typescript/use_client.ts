@@ -1,0 +1,115 @@
+// What a design tool in TypeScript does with rjcalc: the types generated from
+// openapi/openapi.json by openapi-typescript (default options), the openapi-fetch client, and the
+// README's request bodies as they are written there. tests/service/test_generated_client.py
+// generates the types, type-checks this file with tsc (strict) and runs it against a live
+// server: `node build/use_client.js <base url>` prints one JSON line of what it saw.
+import createClient from "openapi-fetch";
+import type { components, paths } from "./generated/schema.js";
+
+type Schemas = components["schemas"];
+
+const baseUrl = process.argv[2] ?? "http://127.0.0.1:8000";
+const client = createClient<paths>({ baseUrl });
+
+// README.md, "A bearing point needs only a system and a speed" (the test compares the two).
+// README-BODY-START bearing
+const bearingBody: Schemas["BearingRequest"] = {
+  "system": {
+    "orientation": "horizontal",
+    "rotor": {"mass_kg": 10.0, "unbalance_m": 1e-5},
+    "bearing": {"journal_diameter_m": 0.05, "length_m": 0.025, "radial_clearance_m": 5e-5},
+    "oil": {"viscosity_pa_s": 0.02},
+    "support": {"kind": "rigid"}
+  },
+  "speed_rpm": 3000
+};
+// README-BODY-END bearing
+
+function fail(what: string, answer: unknown): never {
+  throw new Error(`${what}: ${JSON.stringify(answer)}`);
+}
+
+async function preset(name: string): Promise<Schemas["PresetResponse"]> {
+  const { data, error } = await client.GET("/v1/presets/{name}", { params: { path: { name } } });
+  return data ?? fail(`preset ${name}`, error);
+}
+
+async function bearing(): Promise<Record<string, unknown>> {
+  const { data, error, response } = await client.POST("/v1/bearing", { body: bearingBody });
+  if (!data) fail("bearing", error);
+  const etag = response.headers.get("ETag") ?? fail("bearing ETag", null);
+  // the declared If-None-Match header: the same request again is 304 Not Modified
+  const again = await client.POST("/v1/bearing", {
+    body: bearingBody,
+    params: { header: { "If-None-Match": etag } },
+  });
+  return { eccentricity_ratio: data.eccentricity_ratio, not_modified: again.response.status };
+}
+
+async function afc(): Promise<Record<string, unknown>> {
+  // README.md: an AFC request is {system, speed, method} from a preset
+  const p = await preset("paper-interpreted");
+  const body: Schemas["AfcRequest"] = { system: p.system, speed: p.speed, method: "auto" };
+  const { data, error } = await client.POST("/v1/afc", {
+    body,
+    params: { header: { Accept: "application/json" } },
+  });
+  if (!data) fail("afc", error);
+  const synchronous = data.branches.filter((branch) => branch.kind === "synchronous");
+  return { method_used: data.method_used, synchronous: synchronous.length };
+}
+
+async function sweep(): Promise<Record<string, unknown>> {
+  // README.md: the threshold speed over support damping, 7 values on a log scale
+  const p = await preset("jeffcott-flexible-damped-supports");
+  const body: Schemas["SweepRequest"] = {
+    system: p.system,
+    speed: p.speed,
+    analysis: "stability",
+    include_results: false,
+    parameters: [
+      {
+        path: "system.support.damping_ns_per_m",
+        range: { start: 100, stop: 1e5, points: 7, scale: "log" },
+      },
+    ],
+  };
+  const posted = await client.POST("/v1/sweep", { body });
+  let job = posted.data ?? fail("sweep", posted.error);
+  const location = posted.response.headers.get("Location");
+  // the declared link sweep -> sweep_job: its job_id is the body's id ($response.body#/id)
+  for (let polls = 1; ; polls += 1) {
+    if (!["queued", "running"].includes(job.status)) {
+      const points = job.result?.points.length ?? 0;
+      return { status: job.status, points, polls, location, id: job.id };
+    }
+    const polled = await client.GET("/v1/sweep/{job_id}", {
+      params: { path: { job_id: job.id }, header: { Prefer: "wait=5" } },
+    });
+    job = polled.data ?? fail("sweep poll", polled.error);
+  }
+}
+
+async function errors(): Promise<Record<string, unknown>> {
+  // declared error bodies: `error` is the service's ErrorBody, typed
+  const missing = await client.GET("/v1/sweep/{job_id}", {
+    params: { path: { job_id: "no-such-job" } },
+  });
+  const bad = structuredClone(bearingBody);
+  bad.system.rotor.mass_kg = -1;
+  const invalid = await client.POST("/v1/bearing", { body: bad });
+  const notFound: Schemas["ErrorBody"] | undefined = missing.error;
+  const unprocessable: Schemas["ErrorBody"] | undefined = invalid.error;
+  return {
+    not_found: [missing.response.status, notFound?.detail[0]?.type],
+    invalid: [invalid.response.status, unprocessable?.detail.map((item) => item.loc)],
+  };
+}
+
+const seen = {
+  bearing: await bearing(),
+  afc: await afc(),
+  sweep: await sweep(),
+  errors: await errors(),
+};
+console.log(JSON.stringify(seen));
