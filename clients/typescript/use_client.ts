@@ -1,29 +1,17 @@
 // What a design tool in TypeScript does with rjcalc: the types generated from
 // openapi/openapi.json by openapi-typescript (default options), the openapi-fetch client, and the
-// README's request bodies as they are written there. tests/service/test_generated_client.py
-// generates the types, type-checks this file with tsc (strict) and runs it against a live
-// server: `node build/use_client.js <base url>` prints one JSON line of what it saw.
+// README's request bodies as they are written there (readme_bodies.ts).
+// tests/service/test_generated_client.py generates the types, type-checks this file with tsc
+// (strict) and runs it against a live server: `node build/use_client.js <base url>` prints one
+// JSON line of what it saw (the same as use_sdk.ts).
 import createClient from "openapi-fetch";
 import type { components, paths } from "./generated/schema.js";
+import { afcBody, bearingBody, invalidBearingBody, sweepBody } from "./readme_bodies.js";
 
 type Schemas = components["schemas"];
 
 const baseUrl = process.argv[2] ?? "http://127.0.0.1:8000";
 const client = createClient<paths>({ baseUrl });
-
-// README.md, "A bearing point needs only a system and a speed" (the test compares the two).
-// README-BODY-START bearing
-const bearingBody: Schemas["BearingRequest"] = {
-  "system": {
-    "orientation": "horizontal",
-    "rotor": {"mass_kg": 10.0, "unbalance_m": 1e-5},
-    "bearing": {"journal_diameter_m": 0.05, "length_m": 0.025, "radial_clearance_m": 5e-5},
-    "oil": {"viscosity_pa_s": 0.02},
-    "support": {"kind": "rigid"}
-  },
-  "speed_rpm": 3000
-};
-// README-BODY-END bearing
 
 function fail(what: string, answer: unknown): never {
   throw new Error(`${what}: ${JSON.stringify(answer)}`);
@@ -47,9 +35,7 @@ async function bearing(): Promise<Record<string, unknown>> {
 }
 
 async function afc(): Promise<Record<string, unknown>> {
-  // README.md: an AFC request is {system, speed, method} from a preset
-  const p = await preset("paper-interpreted");
-  const body: Schemas["AfcRequest"] = { system: p.system, speed: p.speed, method: "auto" };
+  const body = afcBody(await preset("paper-interpreted"));
   const { data, error } = await client.POST("/v1/afc", {
     body,
     params: { header: { Accept: "application/json" } },
@@ -60,20 +46,7 @@ async function afc(): Promise<Record<string, unknown>> {
 }
 
 async function sweep(): Promise<Record<string, unknown>> {
-  // README.md: the threshold speed over support damping, 7 values on a log scale
-  const p = await preset("jeffcott-flexible-damped-supports");
-  const body: Schemas["SweepRequest"] = {
-    system: p.system,
-    speed: p.speed,
-    analysis: "stability",
-    include_results: false,
-    parameters: [
-      {
-        path: "system.support.damping_ns_per_m",
-        range: { start: 100, stop: 1e5, points: 7, scale: "log" },
-      },
-    ],
-  };
+  const body = sweepBody(await preset("jeffcott-flexible-damped-supports"));
   const posted = await client.POST("/v1/sweep", { body });
   let job = posted.data ?? fail("sweep", posted.error);
   const location = posted.response.headers.get("Location");
@@ -95,9 +68,7 @@ async function errors(): Promise<Record<string, unknown>> {
   const missing = await client.GET("/v1/sweep/{job_id}", {
     params: { path: { job_id: "no-such-job" } },
   });
-  const bad = structuredClone(bearingBody);
-  bad.system.rotor.mass_kg = -1;
-  const invalid = await client.POST("/v1/bearing", { body: bad });
+  const invalid = await client.POST("/v1/bearing", { body: invalidBearingBody() });
   const notFound: Schemas["ErrorBody"] | undefined = missing.error;
   const unprocessable: Schemas["ErrorBody"] | undefined = invalid.error;
   return {

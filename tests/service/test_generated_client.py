@@ -4,14 +4,16 @@
   which format the code with ruff), extracted from README.md so that a change there is tested,
   then the README's script, unchanged but for the server's address, against a live server; and
   the generated models parse every answer back to exactly the JSON the server sent.
-* TypeScript: the pinned npm tools of ``clients/typescript`` (``npm ci``), openapi-typescript with
-  its default options, ``tsc`` (strict) on ``use_client.ts``, and ``node`` running it against the
-  live server: bearing, AFC, a sweep polled through the job's declared link, typed errors.
+* TypeScript: the pinned npm tools of ``clients/typescript`` (``npm ci``), two generators with
+  their default options (openapi-typescript for openapi-fetch, and @hey-api/openapi-ts), ``tsc``
+  (strict) on ``use_client.ts`` and ``use_sdk.ts``, and ``node`` running each against the live
+  server: bearing, AFC, a sweep polled by the id its declared link names, typed errors.
 * The document: declared headers, links, error bodies and examples, and the README's bearing
   body is the body the clients and the document's example send.
 
-Generation and ``npm ci`` are done once per module (about 10 s and 5 s); the live server is the
-session's, so the AFC of the warm preset is usually a cache hit.
+Generation, ``npm ci`` and ``tsc`` are done once per module (about 10 s for Python, 15 s for
+TypeScript on an idle machine); the live server is the session's, so the AFC of the warm preset
+is computed once, by whichever test comes first, or by the warm-up.
 """
 
 from __future__ import annotations
@@ -204,25 +206,30 @@ def test_errors_are_parsed_error_bodies(generated, client) -> None:
 
 @pytest.fixture(scope="module")
 def typescript(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """``clients/typescript`` installed by ``npm ci`` (its lock file, nothing else), its types
-    generated from the document by openapi-typescript (default options) and ``use_client.ts``
-    compiled by ``tsc`` (strict), in a temporary copy: the folder that holds ``build/``."""
+    """``clients/typescript`` installed by ``npm ci`` (its lock file, nothing else), both
+    clients generated from the document with the generators' default options (openapi-typescript
+    types for openapi-fetch, and the @hey-api/openapi-ts SDK) and both scripts compiled by
+    ``tsc`` (strict), in a temporary copy: the folder that holds ``build/``."""
     for tool in (NODE, NPM):
         assert Path(tool).exists(), f"{tool} is missing: run `make node` (as root) first"
     run([NPM, "ci", "--no-audit", "--no-fund"], TYPESCRIPT, NPM_TIMEOUT_S)
     folder = tmp_path_factory.mktemp("typescript-client")
-    for name in ("use_client.ts", "tsconfig.json", "package.json"):
-        shutil.copy(TYPESCRIPT / name, folder / name)
+    for source in TYPESCRIPT.glob("*.*"):
+        if source.suffix in {".ts", ".json"}:
+            shutil.copy(source, folder / source.name)
     (folder / "node_modules").symlink_to(TYPESCRIPT / "node_modules")
     tools = folder / "node_modules" / ".bin"
     schema = folder / "generated" / "schema.d.ts"
     run([str(tools / "openapi-typescript"), str(OPENAPI), "-o", str(schema)], folder, NPM_TIMEOUT_S)
+    sdk = ["-i", str(OPENAPI), "-o", "generated/sdk"]  # .js imports: it reads tsconfig.json
+    run([str(tools / "openapi-ts"), *sdk], folder, NPM_TIMEOUT_S)
     run([str(tools / "tsc"), "-p", "tsconfig.json"], folder, NPM_TIMEOUT_S)
     return folder
 
 
-def test_typescript_client_type_checks_and_runs(typescript: Path, live_server) -> None:
-    command = [NODE, "build/use_client.js", live_server.url]
+@pytest.mark.parametrize("script", ["use_client.js", "use_sdk.js"])
+def test_typescript_clients_type_check_and_run(typescript: Path, live_server, script) -> None:
+    command = [NODE, f"build/{script}", live_server.url]
     seen = json.loads(run(command, typescript, RUN_TIMEOUT_S))
     assert 0.0 < seen["bearing"]["eccentricity_ratio"] < 1.0
     assert seen["bearing"]["not_modified"] == 304
@@ -237,7 +244,7 @@ def test_typescript_client_type_checks_and_runs(typescript: Path, live_server) -
 def test_readme_bearing_body_is_the_clients_and_the_documents() -> None:
     curl = readme_block("A bearing point needs only a system and a speed:", "sh")
     readme = json.loads(curl.split("-d '", 1)[1].split("'", 1)[0])
-    typed = (TYPESCRIPT / "use_client.ts").read_text()
+    typed = (TYPESCRIPT / "readme_bodies.ts").read_text()
     between = typed.split("// README-BODY-START bearing\n")[1].split("// README-BODY-END")[0]
     python = readme_block("### Python client", "python")
     from_dict = python.split("BearingRequest.from_dict(", 1)[1].split("\n)\n", 1)[0]
