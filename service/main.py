@@ -1,10 +1,10 @@
 """The ASGI application: ``rjcalc_service.main:app``; :func:`create_app` builds a fresh one.
 
 Only assembly happens here: settings, logging, the request middleware, the error map, the
-routers (``/v1`` for analyses and catalogues, health at the root, offline ``/docs``, the
-web page at ``/``), the
-background warm-up of the presets that ``/readyz`` waits for, and the app's hold on the worker
-pool (its workers end when the last app of the process shuts down).
+OpenAPI document's last touch (:func:`without_fastapi_422`), the routers (``/v1`` for analyses
+and catalogues, health at the root, offline ``/docs``, the web page at ``/``), the background
+warm-up of the presets that ``/readyz`` waits for, and the app's hold on the worker pool (its
+workers end when the last app of the process shuts down).
 """
 
 from __future__ import annotations
@@ -53,9 +53,8 @@ def without_fastapi_422(document: dict[str, Any]) -> dict[str, Any]:
         if _FASTAPI_422 in json.dumps(operation["responses"].get("422", {})):
             del operation["responses"]["422"]
     schemas = document.get("components", {}).get("schemas", {})
-    if _FASTAPI_422 not in json.dumps(document["paths"]):
-        for name in ("HTTPValidationError", "ValidationError"):
-            schemas.pop(name, None)
+    for name in ("HTTPValidationError", "ValidationError"):  # referred to by nothing else now
+        schemas.pop(name, None)
     return document
 
 
