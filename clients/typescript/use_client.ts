@@ -7,15 +7,12 @@
 import createClient from "openapi-fetch";
 import type { components, paths } from "./generated/schema.js";
 import { afcBody, bearingBody, invalidBearingBody, sweepBody } from "./readme_bodies.js";
+import { fail, untilFinished } from "./shared.js";
 
 type Schemas = components["schemas"];
 
 const baseUrl = process.argv[2] ?? "http://127.0.0.1:8000";
 const client = createClient<paths>({ baseUrl });
-
-function fail(what: string, answer: unknown): never {
-  throw new Error(`${what}: ${JSON.stringify(answer)}`);
-}
 
 async function preset(name: string): Promise<Schemas["PresetResponse"]> {
   const { data, error } = await client.GET("/v1/presets/{name}", { params: { path: { name } } });
@@ -48,19 +45,17 @@ async function afc(): Promise<Record<string, unknown>> {
 async function sweep(): Promise<Record<string, unknown>> {
   const body = sweepBody(await preset("jeffcott-flexible-damped-supports"));
   const posted = await client.POST("/v1/sweep", { body });
-  let job = posted.data ?? fail("sweep", posted.error);
   const location = posted.response.headers.get("Location");
   // the declared link sweep -> sweep_job: its job_id is the body's id ($response.body#/id)
-  for (let polls = 1; ; polls += 1) {
-    if (!["queued", "running"].includes(job.status)) {
-      const points = job.result?.points.length ?? 0;
-      return { status: job.status, points, polls, location, id: job.id };
-    }
+  const first = posted.data ?? fail("sweep", posted.error);
+  const { job, polls } = await untilFinished(first, async (id) => {
     const polled = await client.GET("/v1/sweep/{job_id}", {
-      params: { path: { job_id: job.id }, header: { Prefer: "wait=5" } },
+      params: { path: { job_id: id }, header: { Prefer: "wait=5" } },
     });
-    job = polled.data ?? fail("sweep poll", polled.error);
-  }
+    return polled.data ?? fail("sweep poll", polled.error);
+  });
+  const points = job.result?.points.length ?? 0;
+  return { status: job.status, points, polls, location, id: job.id };
 }
 
 async function errors(): Promise<Record<string, unknown>> {

@@ -5,12 +5,9 @@ import { client } from "./generated/sdk/client.gen.js";
 import type { PresetResponse } from "./generated/sdk/index.js";
 import { afc, bearing, preset, sweep, sweepJob } from "./generated/sdk/sdk.gen.js";
 import { afcBody, bearingBody, invalidBearingBody, sweepBody } from "./readme_bodies.js";
+import { fail, untilFinished } from "./shared.js";
 
 client.setConfig({ baseUrl: process.argv[2] ?? "http://127.0.0.1:8000" });
-
-function fail(what: string, answer: unknown): never {
-  throw new Error(`${what}: ${JSON.stringify(answer)}`);
-}
 
 async function named(name: string): Promise<PresetResponse> {
   const { data, error } = await preset({ path: { name } });
@@ -36,16 +33,15 @@ async function characteristic(): Promise<Record<string, unknown>> {
 async function study(): Promise<Record<string, unknown>> {
   const body = sweepBody(await named("jeffcott-flexible-damped-supports"));
   const posted = await sweep({ body });
-  let job = posted.data ?? fail("sweep", posted.error);
   const location = posted.response.headers.get("Location");
-  for (let polls = 1; ; polls += 1) {
-    if (!["queued", "running"].includes(job.status)) {
-      const points = job.result?.points.length ?? 0;
-      return { status: job.status, points, polls, location, id: job.id };
-    }
-    const polled = await sweepJob({ path: { job_id: job.id }, headers: { Prefer: "wait=5" } });
-    job = polled.data ?? fail("sweep poll", polled.error);
-  }
+  // the declared link sweep -> sweep_job: its job_id is the body's id ($response.body#/id)
+  const first = posted.data ?? fail("sweep", posted.error);
+  const { job, polls } = await untilFinished(first, async (id) => {
+    const polled = await sweepJob({ path: { job_id: id }, headers: { Prefer: "wait=5" } });
+    return polled.data ?? fail("sweep poll", polled.error);
+  });
+  const points = job.result?.points.length ?? 0;
+  return { status: job.status, points, polls, location, id: job.id };
 }
 
 async function errors(): Promise<Record<string, unknown>> {

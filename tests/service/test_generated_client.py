@@ -235,7 +235,7 @@ def test_typescript_clients_type_check_and_run(typescript: Path, live_server, sc
     assert seen["bearing"]["not_modified"] == 304
     assert seen["afc"] == {"method_used": "exact", "synchronous": 1}
     sweep = seen["sweep"]
-    assert sweep["status"] == "succeeded" and sweep["points"] == 7
+    assert sweep["status"] == "succeeded" and sweep["points"] == 7 and sweep["polls"] >= 1
     assert sweep["location"] == f"/v1/sweep/{sweep['id']}"  # the declared Location
     assert seen["errors"]["not_found"] == [404, "not_found"]
     assert seen["errors"]["invalid"] == [422, [["body", "system", "rotor", "mass_kg"]]]
