@@ -85,6 +85,13 @@ class Settings(BaseSettings):
         ge=1,
         description="Sweep/optimisation jobs kept (finished ones are dropped oldest first)",
     )
+    dask_scheduler: str = Field(
+        "",
+        pattern=r"^$|^[a-z]+://\S+$",
+        description="Address of a Dask scheduler (tcp://host:8786): sweep points and optimiser "
+        "candidates compute as tasks on its workers; empty: on this process's worker pool. "
+        "Single requests always compute on the local pool",
+    )
     api_keys: str = Field(
         "",
         description="Comma-separated API keys; when set, every route but /livez, /readyz, "

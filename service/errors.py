@@ -108,6 +108,9 @@ class ServiceBusy(Exception):
         self.message = message
         self.retry_after_s = retry_after_s
 
+    def __reduce__(self) -> tuple[type, tuple[str, int]]:  # raised on Dask workers too
+        return type(self), (self.message, self.retry_after_s)
+
 
 def api_location(core_field: str) -> list[str | int]:
     """JSON path of a core field name, e.g. ``bearing.radial_clearance`` ->

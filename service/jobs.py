@@ -25,11 +25,11 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor
 from concurrent.futures import wait as wait_futures
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
-from functools import partial
 from typing import Any, Literal, TypeVar
 
 from pydantic import BaseModel
 
+from . import cluster
 from .cache import canonical_key
 from .cancellation import Watch
 from .config import Settings
@@ -119,6 +119,7 @@ class JobContext:
     """What ``run`` gets: parallel evaluation on the worker pool, progress, the deadline."""
 
     def __init__(self, settings: Settings, scheduler: Scheduler, job: Job) -> None:
+        self._settings = settings
         self._scheduler = scheduler
         self._job = job
         self.deadline = time.monotonic() + settings.job_time_limit_s
@@ -144,8 +145,9 @@ class JobContext:
         on_point: Callable[[int, int], None] | None = None,
     ) -> list[Out | PointError]:
         """``run(request)`` for every request, in parallel on the worker pool (at most one task
-        per worker at a time, so that other requests keep their turn), each through the
-        scheduler's cache. ``run`` must be a module-level function (it is pickled).
+        per worker at a time, so that other requests keep their turn) or, with
+        ``dask_scheduler`` set, on the Dask cluster (:mod:`rjcalc_service.cluster`), each
+        through the scheduler's cache. ``run`` must be a module-level function (it is pickled).
 
         A request that fails on its own (core error, service limit, per-analysis time limit)
         comes back as a :class:`PointError`; ``on_point(done, total)`` is called as each one
@@ -153,35 +155,39 @@ class JobContext:
         (the outstanding work is stopped first)."""
         self.check()
         results: list[Out | PointError | None] = [None] * len(requests)
-        executor = ThreadPoolExecutor(
-            max_workers=max(1, min(self._scheduler.workers.size, len(requests))),
-            thread_name_prefix=f"rjcalc-job-{self._job.id[:8]}",
-        )
-        pending = {
-            executor.submit(self._one, analysis, request, run): i
-            for i, request in enumerate(requests)
-        }
-        try:
-            while pending:
-                self.check()
-                timeout = max(0.0, min(POLL_S, self.deadline - time.monotonic()))
-                finished, _ = wait_futures(pending, timeout=timeout, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    results[pending.pop(future)] = future.result()
-                    if on_point is not None:
-                        on_point(len(requests) - len(pending), len(requests))
-        except BaseException:
-            self._job.watch.cancel()
-            raise
-        finally:
-            executor.shutdown(wait=False, cancel_futures=True)
+        with cluster.executor(self._settings, self._scheduler, self._job.watch) as executor:
+            threads = ThreadPoolExecutor(
+                max_workers=max(1, min(executor.parallel, len(requests))),
+                thread_name_prefix=f"rjcalc-job-{self._job.id[:8]}",
+            )
+            pending = {
+                threads.submit(self._one, executor, analysis, request, run): i
+                for i, request in enumerate(requests)
+            }
+            try:
+                while pending:
+                    self.check()
+                    timeout = max(0.0, min(POLL_S, self.deadline - time.monotonic()))
+                    finished, _ = wait_futures(
+                        pending, timeout=timeout, return_when=FIRST_COMPLETED
+                    )
+                    for future in finished:
+                        results[pending.pop(future)] = future.result()
+                        if on_point is not None:
+                            on_point(len(requests) - len(pending), len(requests))
+            except BaseException:
+                self._job.watch.cancel()
+                raise
+            finally:
+                threads.shutdown(wait=False, cancel_futures=True)
         return results  # type: ignore[return-value]
 
-    def _one(self, analysis: str, request: Req, run: Callable[[Req], Out]) -> Out | PointError:
+    @staticmethod
+    def _one(
+        executor: cluster.Executor, analysis: str, request: Req, run: Callable[[Req], Out]
+    ) -> Out | PointError:
         try:
-            value, _ = self._scheduler.result(
-                analysis, request, partial(run, request), watch=self._job.watch
-            )
+            return executor.result(analysis, request, run)
         except WorkCancelled:
             raise JobStopped("cancelled") from None  # only this job's own cancel reaches here
         except Exception as exc:
@@ -189,7 +195,6 @@ class JobContext:
             if detail is None:
                 raise
             return PointError.model_validate(detail)
-        return value
 
 
 class JobStore:
