@@ -2,11 +2,11 @@
 two ``dask worker`` processes on 127.0.0.1, started for this module as a deployment starts
 them (scripts/dask_cluster.py) and stopped after it.
 
-They show: a sweep on Dask equals the same sweep on the local pool exactly (every number of
-every point, compared as JSON, whose floats round-trip exactly), one Dask task per point and
+They show: a sweep and a seeded optimisation on Dask equal the same on the local pool exactly
+(every number, compared as JSON, whose floats round-trip exactly), one Dask task per point and
 none for points already cached; cancelling a job ends the processes that compute its tasks on
 the workers; a worker killed (SIGKILL) in the middle of a sweep leaves the sweep finishing with
-the same results. The points are stability maps of a vertical rotor (about 50 ms each).
+the same results. The sweep's points are stability maps of a vertical rotor (about 50 ms each).
 """
 
 from __future__ import annotations
@@ -134,6 +134,37 @@ def test_a_sweep_on_dask_equals_the_local_pool_exactly(
         with distributed.get_task_stream(client) as again:
             response = app_client.post("/v1/sweep", json=changed, headers={"prefer": "wait=60"})
         assert response.json()["status"] == "succeeded" and not _tasks_by_worker(again)
+
+
+def _optimize(app_client: TestClient) -> dict[str, Any]:
+    """A seeded optimisation of the support damping for the threshold (a few stability maps of
+    20 speeds a generation), run to the end."""
+    system = app_client.get("/v1/presets/jeffcott-flexible-damped-supports").json()["system"]
+    system["support"]["stiffness_n_per_m"] = 5.0e6
+    body = {
+        "system": system,
+        "speed": {"start_rpm": 500.0, "stop_rpm": 30000.0, "points": 20},
+        "variables": [{"path": "system.support.damping_ns_per_m", "lower": 1e4, "upper": 3e4}],
+        "objective": {"kind": "threshold_speed"},
+        "options": {"population": 5, "max_generations": 6, "seed": 7},
+    }
+    response = app_client.post("/v1/optimize", json=body, headers={"prefer": "wait=60"})
+    job = response.json()
+    assert response.status_code == 200 and job["status"] == "succeeded", job
+    return job
+
+
+def test_an_optimisation_on_dask_equals_the_local_pool_exactly(
+    cluster: Any, client: distributed.Client
+) -> None:
+    with TestClient(create_app(_settings(None))) as app_client:
+        local = _optimize(app_client)
+    with TestClient(create_app(_settings(cluster))) as app_client:
+        with distributed.get_task_stream(client) as stream:
+            on_dask = _optimize(app_client)
+    assert on_dask["result"] == local["result"] and on_dask["progress"] == local["progress"]
+    tasks = [t for t in stream.data if t["key"].startswith("rjcalc-stability-")]
+    assert len(tasks) == local["result"]["evaluations"]  # every design's map was a Dask task
 
 
 def _slow_transient(revolutions: int) -> TransientRequest:
