@@ -5,7 +5,7 @@ then ``RJCALC_DASK_SCHEDULER=<address> make serve`` computes sweeps and optimisa
 The tests (tests/service/test_dask.py) and benchmarks/cluster.py start theirs with
 :func:`local_cluster`. The workers are started as a deployment starts them (README, "Dask
 cluster"): the nanny, one thread each, this package preloaded (``--preload
-rjcalc_service.cluster``), ``DASK_DISTRIBUTED__WORKER__DAEMON=False`` (the worker process starts
+rjcalc_service.dask_tasks``), ``DASK_DISTRIBUTED__WORKER__DAEMON=False`` (the worker process starts
 the processes rjcalc computes in) and one BLAS thread. Every port is chosen by the kernel (port
 0; the scheduler writes its address to a scheduler file), so runs never collide.
 """
@@ -59,7 +59,7 @@ def scheduler_command(scheduler_file: Path) -> list[str]:
 def worker_command(scheduler_file: Path, name: str) -> list[str]:
     """``dask worker`` as rjcalc needs it: one thread, the service preloaded, no dashboard."""
     return [str(DASK), "worker", "--scheduler-file", str(scheduler_file), "--host", HOST,
-            "--nthreads", "1", "--preload", "rjcalc_service.cluster", "--no-dashboard",
+            "--nthreads", "1", "--preload", "rjcalc_service.dask_tasks", "--no-dashboard",
             "--name", name]  # fmt: skip
 
 

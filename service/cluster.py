@@ -4,76 +4,34 @@
 through one :class:`Executor`, chosen by :func:`executor` from the settings:
 
 * :class:`LocalPool` (the default): the scheduler's worker pool, on the job slots, as a single
-  request computes (``settings.time_limit_s`` counted from the submission).
-* :class:`DaskCluster` (``RJCALC_DASK_SCHEDULER`` set): each point is a task on the Dask
-  cluster. The task, :func:`run_task`, runs the same picklable computation (a module-level
-  function of :mod:`rjcalc_service.analyses` and a validated request) in a process of the Dask
-  worker's own :class:`~rjcalc_service.workers.WorkerPool`, the pool the server uses: the same
-  code in the same kind of process gives the same bits, and a task can really be stopped. A
-  Dask worker runs its tasks in threads, which cannot be ended; a child process can. The task
-  polls a Dask :class:`~distributed.Event` named for the batch: cancelling the job sets it and
-  the task ends its child process at once; past ``settings.time_limit_s`` of running the child
-  is ended too (the point fails with ``deadline_exceeded``, as on the local pool). Queued tasks
-  are cancelled on the scheduler. A Dask worker lost mid-task (killed, out of memory) has its
-  tasks rerun by the Dask scheduler on another worker: the computation is deterministic, so
-  the point's result is the same.
+  request computes (``settings.time_limit_s`` counted from the submission);
+* :class:`~rjcalc_service.dask_tasks.DaskCluster` (``RJCALC_DASK_SCHEDULER`` set): each point
+  a task on the Dask cluster, computed in a process of the Dask worker's own pool, so that a
+  cancel or the time limit can end it (:mod:`rjcalc_service.dask_tasks`). That module, and
+  Dask with it (about a second of imports), is loaded only when the setting is.
 
 Either way each point goes through the scheduler's result cache first (compute once: a cached
 point costs nothing, identical points of concurrent jobs are computed once). Single requests
 never come here: they keep the local pool and its hard time limit counted from the request,
 with no round trip to a cluster and no queue behind other studies.
-
-A Dask worker loads this module as a preload (``dask worker --preload rjcalc_service.cluster``,
-:func:`dask_setup`): its pool starts and the compiled kernels load in each of its processes
-before the first task, instead of during it.
 """
 
 from __future__ import annotations
 
-import atexit
-import logging
-import multiprocessing
-import threading
-import time
-import uuid
 from collections.abc import Callable, Iterator
-from concurrent.futures import CancelledError, Future
-from concurrent.futures import wait as wait_futures
 from contextlib import contextmanager
 from functools import partial
-from typing import Any, Protocol, TypeVar
+from typing import Protocol, TypeVar
 
-import distributed
 from pydantic import BaseModel
 
-from . import analyses, workers
 from .cancellation import Watch
 from .config import Settings
-from .errors import ServiceBusy, WorkCancelled
 from .scheduler import Scheduler
 from .schemas.common import OutModel
 
-logger = logging.getLogger("service.cluster")
-T = TypeVar("T")
 Req = TypeVar("Req", bound=BaseModel)
 Out = TypeVar("Out", bound=OutModel)
-
-#: Seconds to wait for the Dask scheduler when the service first connects to it.
-CONNECT_TIMEOUT_S = 10.0
-#: How often a task on a Dask worker looks at its batch's cancel event [s] (one small message
-#: to the Dask scheduler per running task).
-CANCEL_POLL_S = 0.1
-#: How long a batch's cancel event stays set on the Dask scheduler [s]: long enough for every
-#: running task to see it (they look every CANCEL_POLL_S), then it is cleared (which deletes it).
-CANCEL_EVENT_TTL_S = 60.0
-#: Tasks a batch keeps on the cluster per worker thread: one running, one queued behind it, so
-#: a thread never waits for the round trip that hands it the next point.
-TASKS_PER_THREAD = 2
-#: ``Retry-After`` when the Dask scheduler cannot be reached or lost a task [s].
-CLUSTER_RETRY_AFTER_S = 5
-#: Time limit of the kernel warm-up in a Dask worker's processes [s] (a compile with an empty
-#: numba cache takes 15-30 s on a loaded 2-core machine; a load from the cache about 1 s).
-WARM_TIMEOUT_S = 120.0
 
 
 class Executor(Protocol):
@@ -102,111 +60,6 @@ class LocalPool:
         return value
 
 
-class DaskCluster:
-    """A batch of tasks on a Dask cluster (module docstring); :meth:`close` when done."""
-
-    def __init__(
-        self, client: distributed.Client, scheduler: Scheduler, watch: Watch, limit_s: float
-    ) -> None:
-        self._client = client
-        self._scheduler = scheduler
-        self._watch = watch
-        self._limit_s = limit_s
-        self._cancel = f"rjcalc-cancel-{uuid.uuid4().hex}"
-        self._tasks: set[distributed.Future[Any]] = set()
-        self._lock = threading.Lock()
-        threads = sum(client.nthreads().values())
-        self.parallel = TASKS_PER_THREAD * max(1, threads)
-        # the watch cancels futures: this one stands for the whole batch on the cluster
-        self._token: Future[None] = Future()
-        self._token.add_done_callback(self._on_token)
-        watch.track(self._token)
-
-    def result(self, analysis: str, request: Req, run: Callable[[Req], Out]) -> Out:
-        value, _ = self._scheduler.result(
-            analysis,
-            request,
-            partial(self._remote, analysis, partial(run, request)),
-            local=True,  # "computed here" is waiting for the cluster: no local worker slot
-            watch=self._watch,
-        )
-        return value
-
-    def _remote(self, analysis: str, task: Callable[[], Out]) -> Out:
-        """``task()`` as one Dask task, waited for; observed in the compute-time metric."""
-        what = f"the {analysis} computation"
-        started = time.perf_counter()
-        future: distributed.Future[Out] = self._client.submit(
-            run_task,
-            task,
-            self._limit_s,
-            self._cancel,
-            what,
-            key=f"rjcalc-{analysis}-{uuid.uuid4().hex}",
-            pure=False,
-        )
-        with self._lock:
-            if self._watch.cancelled.is_set():
-                future.cancel()
-                raise WorkCancelled(what)
-            self._tasks.add(future)
-        try:
-            return self._wait(future, what)
-        finally:
-            with self._lock:
-                self._tasks.discard(future)
-            self._scheduler.metrics.compute.labels(analysis=analysis).observe(
-                time.perf_counter() - started
-            )
-
-    def _wait(self, future: distributed.Future[Out], what: str) -> Out:
-        try:
-            value = future.result()
-        except CancelledError:  # by our cancel, or the cluster lost the task
-            if self._watch.cancelled.is_set():
-                raise WorkCancelled(what) from None
-            raise _lost(what, "the Dask scheduler dropped it") from None
-        except distributed.KilledWorker:
-            raise _lost(what, "every Dask worker that ran it died") from None
-        return value
-
-    def _on_token(self, token: Future[None]) -> None:
-        if token.cancelled():
-            self._stop()
-
-    def _stop(self) -> None:
-        """Cancel the batch: queued tasks are dropped, running ones end their child process."""
-        with self._lock:
-            tasks = list(self._tasks)
-        try:
-            distributed.Event(self._cancel, client=self._client).set()
-            self._client.cancel(tasks)
-        except Exception as exc:  # noqa: BLE001 - the scheduler is gone: so are its tasks
-            logger.error("cancelling tasks on the Dask cluster failed: %s", exc)
-            return
-        timer = threading.Timer(CANCEL_EVENT_TTL_S, self._clear_event)
-        timer.daemon = True
-        timer.start()
-
-    def _clear_event(self) -> None:
-        try:
-            distributed.Event(self._cancel, client=self._client).clear()
-        except Exception as exc:  # noqa: BLE001 - a scheduler restart dropped it anyway
-            logger.warning("clearing a cancel event on the Dask cluster failed: %s", exc)
-
-    def close(self) -> None:
-        """The batch is over: the watch forgets it (a later cancel of the job finds nothing)."""
-        if not self._token.done():
-            self._token.set_result(None)
-
-
-def _lost(what: str, why: str) -> ServiceBusy:
-    return ServiceBusy(
-        f"{what} did not come back from the Dask cluster ({why}); try again",
-        CLUSTER_RETRY_AFTER_S,
-    )
-
-
 @contextmanager
 def executor(settings: Settings, scheduler: Scheduler, watch: Watch) -> Iterator[Executor]:
     """The executor of one batch of a job: the Dask cluster when ``settings.dask_scheduler``
@@ -214,84 +67,12 @@ def executor(settings: Settings, scheduler: Scheduler, watch: Watch) -> Iterator
     if not settings.dask_scheduler:
         yield LocalPool(scheduler, watch)
         return
-    batch = DaskCluster(client(settings.dask_scheduler), scheduler, watch, settings.time_limit_s)
+    from . import dask_tasks  # imports Dask: only when a cluster is configured
+
+    batch = dask_tasks.DaskCluster(
+        dask_tasks.client(settings.dask_scheduler), scheduler, watch, settings.time_limit_s
+    )
     try:
         yield batch
     finally:
         batch.close()
-
-
-_clients: dict[str, distributed.Client] = {}
-_clients_lock = threading.Lock()
-
-
-def client(address: str) -> distributed.Client:
-    """This process's client of the Dask scheduler at ``address``, connected on first use."""
-    with _clients_lock:
-        known = _clients.get(address)
-        if known is not None and known.status in ("running", "connecting"):
-            return known
-        try:
-            made = distributed.Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
-            raise ServiceBusy(
-                f"the Dask scheduler at {address} (RJCALC_DASK_SCHEDULER) cannot be reached: {exc}",
-                CLUSTER_RETRY_AFTER_S,
-            ) from None
-        _clients[address] = made
-        return made
-
-
-@atexit.register
-def close_clients() -> None:
-    """Close this process's Dask clients (interpreter exit)."""
-    with _clients_lock:
-        clients = list(_clients.values())
-        _clients.clear()
-    for each in clients:
-        each.close()
-
-
-# --- on the Dask workers ------------------------------------------------------------------------
-
-
-def _local_pool() -> workers.WorkerPool:
-    """This Dask worker's pool: one process per Dask worker thread."""
-    return workers.shared(distributed.get_worker().state.nthreads)
-
-
-def run_task(task: Callable[[], T], limit_s: float, cancel: str, what: str) -> T:
-    """On a Dask worker: ``task()`` in a process of this worker's pool, ended when the event
-    ``cancel`` is set or past ``limit_s`` s of running (:class:`WorkCancelled`,
-    :class:`~rjcalc_service.errors.DeadlineExceeded`, as on the server's pool)."""
-    future = _local_pool().submit(task, limit_s)
-    event: distributed.Event | None = None  # asked only after a poll: a short task never asks
-    while not wait_futures([future], timeout=CANCEL_POLL_S).done:
-        event = event or distributed.Event(cancel)
-        if event.is_set():
-            future.cancel()
-            raise WorkCancelled(what)
-    return workers.wait(future, time.monotonic() + limit_s, limit_s, what)
-
-
-def dask_setup(worker: distributed.Worker) -> None:
-    """Dask's preload hook: start this worker's pool and load the compiled kernels in each of
-    its processes, in the background (a task that comes first waits for its process)."""
-    if multiprocessing.current_process().daemon:
-        raise RuntimeError(
-            "this Dask worker runs as a daemonic process, which cannot start the processes "
-            "rjcalc computes in: start it with DASK_DISTRIBUTED__WORKER__DAEMON=False "
-            "(or dask worker --no-nanny)"
-        )
-    pool = workers.shared(worker.state.nthreads)
-    threading.Thread(target=_warm, args=(pool,), name="rjcalc-dask-warm", daemon=True).start()
-
-
-def _warm(pool: workers.WorkerPool) -> None:
-    """One kernel warm-up per process of ``pool``, all at once (each takes one process)."""
-    futures = [pool.submit(analyses.warm_transient, WARM_TIMEOUT_S) for _ in range(pool.size)]
-    for future in futures:
-        try:
-            future.result()
-        except Exception as exc:  # noqa: BLE001 - the first task that needs them loads them
-            logger.error("warm-up of the compiled kernels on a Dask worker failed: %s", exc)

@@ -26,8 +26,7 @@ import pytest
 from fastapi.testclient import TestClient
 from service_cases import HORIZONTAL_RIGID, VERTICAL_SYSTEM
 
-from rjcalc_service import analyses
-from rjcalc_service import cluster as rjcalc_cluster
+from rjcalc_service import analyses, dask_tasks
 from rjcalc_service.config import Settings
 from rjcalc_service.engine import Engine
 from rjcalc_service.jobs import JobContext
@@ -72,7 +71,7 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
     """A scheduler and two workers (one thread each) for this module."""
     with _load_dask_cluster().local_cluster(2, tmp_path_factory.mktemp("dask")) as running:
         yield running
-        rjcalc_cluster.close_clients()  # the service's client, before its scheduler goes
+        dask_tasks.close_clients()  # the service's client, before its scheduler goes
 
 
 @pytest.fixture(scope="module")
