@@ -48,8 +48,9 @@ T = TypeVar("T")
 Req = TypeVar("Req", bound=BaseModel)
 Out = TypeVar("Out", bound=OutModel)
 
-#: Seconds to wait for the Dask scheduler when the service first connects to it.
-CONNECT_TIMEOUT_S = 10.0
+#: Seconds to wait for the Dask scheduler when the service first connects to it (a job waits
+#: that long before it fails with ``busy`` when the scheduler is down).
+CONNECT_TIMEOUT_S = 5.0
 #: How often a task on a Dask worker looks at its batch's cancel event [s] (one small message
 #: to the Dask scheduler per running task).
 CANCEL_POLL_S = 0.1
@@ -135,8 +136,10 @@ class DaskCluster:
         return value
 
     def _on_token(self, token: Future[None]) -> None:
+        """The job was cancelled: stop its tasks from a thread of its own (two messages to the
+        Dask scheduler, which the canceller, e.g. a ``DELETE``, need not wait for)."""
         if token.cancelled():
-            self._stop()
+            threading.Thread(target=self._stop, name="rjcalc-dask-cancel", daemon=True).start()
 
     def _stop(self) -> None:
         """Cancel the batch: queued tasks are dropped, running ones end their child process."""

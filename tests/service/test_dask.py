@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import signal
+import socket
 import sys
 import time
 from collections.abc import Iterator
@@ -247,3 +248,14 @@ def test_a_worker_killed_mid_sweep_leaves_the_same_results(
         finished = _finished(app_client, job)
     assert finished["result"] == local_result
     assert victim not in client.run(os.getpid)  # it was really lost (its nanny starts anew)
+
+
+def test_an_unreachable_scheduler_fails_the_job_with_busy() -> None:
+    with socket.socket() as sock:  # a port nobody listens on: bound, never listening
+        sock.bind(("127.0.0.1", 0))
+        address = f"tcp://127.0.0.1:{sock.getsockname()[1]}"
+        settings = Settings(warm_presets=False, dask_scheduler=address)
+        with TestClient(create_app(settings)) as app_client:
+            job = _run_sweep(app_client, wait_s=30)
+    assert job["status"] == "failed", job
+    assert job["error"]["type"] == "busy" and address in job["error"]["msg"]
