@@ -75,8 +75,10 @@ FULL = Plan(side=8, repeat=3)
 QUICK = Plan(side=4, repeat=1)
 
 
-class Nothing(OutModel):
-    """The tiny-task job's (unused) result."""
+class Failures(OutModel):
+    """The tiny-task job's result: its failed points' errors (there must be none)."""
+
+    errors: list[str]
 
 
 def sweep_request(side: int) -> SweepRequest:
@@ -121,14 +123,17 @@ def tiny_seconds(address: str, plan: Plan) -> float:
         for i in range(TINY_TASKS)
     ]
 
-    def run(ctx: JobContext) -> Nothing:
+    def run(ctx: JobContext) -> Failures:
         outcomes = ctx.evaluate("bearing", requests, analyses.run_bearing)
-        if any(isinstance(o, PointError) for o in outcomes):
-            raise RuntimeError("a tiny task failed")
-        return Nothing()
+        return Failures(
+            errors=[f"{o.type}: {o.msg}" for o in outcomes if isinstance(o, PointError)]
+        )
 
-    best = min(timed_job(address, "tiny", requests[0], run)[0] for _ in range(plan.repeat))
-    return best / TINY_TASKS
+    runs = [timed_job(address, "tiny", requests[0], run) for _ in range(plan.repeat)]
+    for _, result in runs:
+        if result.errors:
+            raise RuntimeError(f"{len(result.errors)} tiny tasks failed: {result.errors[:3]}")
+    return min(seconds for seconds, _ in runs) / TINY_TASKS
 
 
 @dataclass(frozen=True)

@@ -57,9 +57,10 @@ CANCEL_POLL_S = 0.1
 #: How long a batch's cancel event stays set on the Dask scheduler [s]: long enough for every
 #: running task to see it (they look every CANCEL_POLL_S), then it is cleared (which deletes it).
 CANCEL_EVENT_TTL_S = 60.0
-#: Tasks a batch keeps on the cluster per worker thread: one running, one queued behind it, so
-#: a thread never waits for the round trip that hands it the next point.
-TASKS_PER_THREAD = 2
+#: Tasks a batch keeps on the cluster per worker thread: one running, the others queued, so
+#: that a worker never waits for the round trips that bring it the next point (per tiny task on
+#: one worker, measured on the loaded 2-core box: 23 ms with 1, 16 with 2, 8.7 with 4 and 8).
+TASKS_PER_THREAD = 4
 #: ``Retry-After`` when the Dask scheduler cannot be reached or lost a task [s].
 CLUSTER_RETRY_AFTER_S = 5
 #: Time limit of the kernel warm-up in a Dask worker's processes [s] (a compile with an empty
@@ -156,6 +157,8 @@ class DaskCluster:
         timer.start()
 
     def _clear_event(self) -> None:
+        if self._client.status != "running":  # closed: this process is ending
+            return
         try:
             distributed.Event(self._cancel, client=self._client).clear()
         except Exception as exc:  # noqa: BLE001 - a scheduler restart dropped it anyway
