@@ -7,9 +7,11 @@ Prints one Markdown table (with ``--output`` also writes it to a file):
   stiffness and damping, a vertical rotor's stability map at 2000 speeds each, about 0.1 s of
   computing a point) on the local pool (the default size, one process per core, of which the
   jobs get all but one), on a Dask cluster of one worker and on one of two (scheduler and
-  workers started on 127.0.0.1 by scripts/dask_cluster.py, one thread each): wall-clock time
-  of the job, best of ``--repeat`` runs (these machines are noisy: the best run is the least
-  disturbed), each with a new app (an empty cache), and the speed-up against the local pool;
+  workers started on 127.0.0.1 by scripts/dask_cluster.py, one thread each; both clusters run
+  all along): wall-clock time of the job, each run with a new app (an empty cache), best of
+  ``--repeat`` rounds in which the three take turns, so that each meets the same changes of
+  load (these machines are noisy: the best run is the least disturbed), and the speed-up
+  against the local pool;
 * the per-task overhead: 64 tiny tasks (a bearing point, well under a millisecond of
   computing) through the same job path on the local pool and on one Dask worker; the
   wall-clock time per task, and Dask's extra time per task against the local pool.
@@ -25,6 +27,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -39,7 +42,7 @@ from rjcalc_service.metrics import Metrics
 from rjcalc_service.schemas.bearing import BearingRequest
 from rjcalc_service.schemas.common import OutModel
 from rjcalc_service.schemas.jobs import PointError
-from rjcalc_service.schemas.sweep import SweepRequest
+from rjcalc_service.schemas.sweep import SweepRequest, SweepResult
 
 sys.path.insert(0, str(ROOT / "scripts"))
 from dask_cluster import local_cluster  # noqa: E402 - scripts/ is not a package
@@ -106,18 +109,17 @@ def timed_job(address: str, kind: str, request: Any, run: Callable[[JobContext],
     return time.perf_counter() - started, job.result
 
 
-def best_sweep(address: str, plan: Plan) -> tuple[float, Any]:
-    """Best wall-clock time of the sweep over ``plan.repeat`` runs, and its result."""
-    checked = sweep.plan(sweep_request(plan.side))
-    runs = [timed_job(address, "sweep", checked.request, checked.run) for _ in range(plan.repeat)]
-    for _, result in runs:
-        if result.failed:
-            raise RuntimeError(f"{result.failed} sweep points failed")
-    return min(seconds for seconds, _ in runs), runs[0][1]
+def sweep_run(address: str, side: int) -> tuple[float, SweepResult]:
+    """One run of the sweep: ``(seconds, result)``; every point must succeed."""
+    checked = sweep.plan(sweep_request(side))
+    seconds, result = timed_job(address, "sweep", checked.request, checked.run)
+    if result.failed:
+        raise RuntimeError(f"{result.failed} sweep points failed")
+    return seconds, result
 
 
-def tiny_seconds(address: str, plan: Plan) -> float:
-    """Best wall-clock time per task of TINY_TASKS bearing points through one job."""
+def tiny_run(address: str) -> float:
+    """Wall-clock time per task of TINY_TASKS bearing points through one job."""
     requests = [
         BearingRequest.model_validate({"system": SYSTEM, "speed_rpm": 1000.0 + 10.0 * i})
         for i in range(TINY_TASKS)
@@ -129,11 +131,19 @@ def tiny_seconds(address: str, plan: Plan) -> float:
             errors=[f"{o.type}: {o.msg}" for o in outcomes if isinstance(o, PointError)]
         )
 
-    runs = [timed_job(address, "tiny", requests[0], run) for _ in range(plan.repeat)]
-    for _, result in runs:
-        if result.errors:
-            raise RuntimeError(f"{len(result.errors)} tiny tasks failed: {result.errors[:3]}")
-    return min(seconds for seconds, _ in runs) / TINY_TASKS
+    seconds, result = timed_job(address, "tiny", requests[0], run)
+    if result.errors:
+        raise RuntimeError(f"{len(result.errors)} tiny tasks failed: {result.errors[:3]}")
+    return seconds / TINY_TASKS
+
+
+@dataclass(frozen=True)
+class Place:
+    """Where a sweep computes: ``address`` of a Dask scheduler, or "" for the local pool."""
+
+    where: str
+    address: str
+    tiny: bool  # measure the tiny tasks here too
 
 
 @dataclass(frozen=True)
@@ -141,16 +151,27 @@ class Measured:
     where: str
     sweep_s: float
     tiny_s: float | None
-    result: Any  # the sweep's result
 
 
-def measure(where: str, address: str, plan: Plan, tiny: bool, reference: Any) -> Measured:
-    """One executor's figures; a warm-up job first (pools started, kernels loaded)."""
-    timed_job(address, "warm-up", sweep_request(2), sweep.plan(sweep_request(2)).run)
-    seconds, result = best_sweep(address, plan)
-    if reference is not None and result != reference:
-        raise RuntimeError(f"the sweep on {where} differs from the one on the local pool")
-    return Measured(where, seconds, tiny_seconds(address, plan) if tiny else None, result)
+def measure(places: Sequence[Place], plan: Plan) -> list[Measured]:
+    """Best of ``plan.repeat`` rounds at every place, after a warm-up sweep at each (pools
+    started, kernels loaded). The places take turns within each round, so that every one meets
+    the same changes of the machine's load; every sweep must equal the first one exactly."""
+    for place in places:
+        sweep_run(place.address, 2)
+    sweeps: dict[Place, list[float]] = {place: [] for place in places}
+    tinies: dict[Place, list[float]] = {place: [] for place in places}
+    reference: SweepResult | None = None
+    for _ in range(plan.repeat):
+        for place in places:
+            seconds, result = sweep_run(place.address, plan.side)
+            reference = reference or result
+            if result != reference:
+                raise RuntimeError(f"the sweep on {place.where} differs from the first one")
+            sweeps[place].append(seconds)
+            if place.tiny:
+                tinies[place].append(tiny_run(place.address))
+    return [Measured(p.where, min(sweeps[p]), min(tinies[p]) if p.tiny else None) for p in places]
 
 
 def table(rows: Sequence[Measured], points: int) -> str:
@@ -182,16 +203,17 @@ def main(argv: list[str] | None = None) -> int:
     if args.repeat:
         plan = Plan(plan.side, args.repeat)
     started = machine()
-    pool = Engine(Settings(warm_presets=False), Metrics()).workers
-    local = measure(f"the local pool ({pool.size} processes, jobs on {max(1, pool.size - 1)})",
-                    "", plan, True, None)  # fmt: skip
-    rows = [local]
-    with tempfile.TemporaryDirectory(prefix="rjcalc-bench-dask-") as tmp:
+    size = Engine(Settings(warm_presets=False), Metrics()).workers.size
+    places = [Place(f"the local pool ({size} processes, jobs on {max(1, size - 1)})", "", True)]
+    with tempfile.TemporaryDirectory(prefix="rjcalc-bench-dask-") as tmp, ExitStack() as stack:
         for workers in (1, 2):
-            with local_cluster(workers, Path(tmp)) as cluster:
-                where = f"Dask, {workers} worker{'s' if workers > 1 else ''} (1 thread each)"
-                rows.append(measure(where, cluster.address, plan, workers == 1, local.result))
-                dask_tasks.close_clients()  # before its scheduler goes
+            folder = Path(tmp) / f"workers-{workers}"
+            folder.mkdir()
+            cluster = stack.enter_context(local_cluster(workers, folder))
+            where = f"Dask, {workers} worker{'s' if workers > 1 else ''} (1 thread each)"
+            places.append(Place(where, cluster.address, tiny=workers == 1))
+        stack.callback(dask_tasks.close_clients)  # before the schedulers go
+        rows = measure(places, plan)
     text = (
         f"Started {started}.\n\n{table(rows, plan.side**2)}\n\nEnded with load average "
         + " ".join(Path("/proc/loadavg").read_text().split()[:3])

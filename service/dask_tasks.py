@@ -42,6 +42,7 @@ from .cancellation import Watch
 from .errors import ServiceBusy, WorkCancelled
 from .scheduler import Scheduler
 from .schemas.common import OutModel
+from .warmup import TRANSIENT_WARM_TIMEOUT_S
 
 logger = logging.getLogger("service.dask_tasks")
 T = TypeVar("T")
@@ -63,9 +64,6 @@ CANCEL_EVENT_TTL_S = 60.0
 TASKS_PER_THREAD = 4
 #: ``Retry-After`` when the Dask scheduler cannot be reached or lost a task [s].
 CLUSTER_RETRY_AFTER_S = 5
-#: Time limit of the kernel warm-up in a Dask worker's processes [s] (a compile with an empty
-#: numba cache takes 15-30 s on a loaded 2-core machine; a load from the cache about 1 s).
-WARM_TIMEOUT_S = 120.0
 
 
 class DaskCluster:
@@ -245,7 +243,9 @@ def dask_setup(worker: distributed.Worker) -> None:
 
 def _warm(pool: workers.WorkerPool) -> None:
     """One kernel warm-up per process of ``pool``, all at once (each takes one process)."""
-    futures = [pool.submit(analyses.warm_transient, WARM_TIMEOUT_S) for _ in range(pool.size)]
+    futures = [
+        pool.submit(analyses.warm_transient, TRANSIENT_WARM_TIMEOUT_S) for _ in range(pool.size)
+    ]
     for future in futures:
         try:
             future.result()

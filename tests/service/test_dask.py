@@ -5,7 +5,8 @@ them (scripts/dask_cluster.py) and stopped after it.
 They show: a sweep and a seeded optimisation on Dask equal the same on the local pool exactly
 (every number, compared as JSON, whose floats round-trip exactly), one Dask task per point and
 none for points already cached; cancelling a job ends the processes that compute its tasks on
-the workers; a worker killed (SIGKILL) in the middle of a sweep leaves the sweep finishing with
+the workers, and so does a point's time limit; an unreachable scheduler fails the job with
+``busy``; a worker killed (SIGKILL) in the middle of a sweep leaves the sweep finishing with
 the same results. The sweep's points are stability maps of a vertical rotor (about 50 ms each).
 """
 
@@ -34,6 +35,7 @@ from rjcalc_service.jobs import JobContext
 from rjcalc_service.main import create_app
 from rjcalc_service.metrics import Metrics
 from rjcalc_service.schemas.common import OutModel
+from rjcalc_service.schemas.jobs import PointError
 from rjcalc_service.schemas.transient import TransientRequest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -225,6 +227,29 @@ def test_cancel_ends_the_processes_computing_the_tasks(
     # queued tasks never started, and the workers are free for the next work
     assert job.finished.wait(REACT_S)
     assert not client.processing() or not any(client.processing().values())
+
+
+class Failures(OutModel):
+    """A test job's result: its points' error types."""
+
+    types: list[str]
+
+
+def test_a_point_past_the_time_limit_is_stopped_on_the_worker(
+    cluster: Any, client: distributed.Client
+) -> None:
+    settings = Settings(warm_presets=False, dask_scheduler=cluster.address, time_limit_s=1.0)
+    engine = Engine(settings, Metrics())
+    slow = _slow_transient(20000)  # ~8 s against the 1 s limit
+
+    def run(ctx: JobContext) -> Failures:
+        outcomes = ctx.evaluate("transient", [slow], analyses.run_transient)
+        return Failures(types=[o.type for o in outcomes if isinstance(o, PointError)])
+
+    job = engine.jobs.submit("test", slow, run, cost=1.0)
+    assert job.finished.wait(REACT_S) and job.status == "succeeded", job.error
+    assert job.result.types == ["deadline_exceeded"]  # type: ignore[union-attr]
+    _wait_for(lambda: _executing(client) == 0, "the worker's task ended")
 
 
 def test_a_worker_killed_mid_sweep_leaves_the_same_results(
