@@ -28,8 +28,12 @@ x-api: &api
 
 x-dask-worker: &dask-worker
   <<: *rjcalc-image
+  # the preload starts the worker's own pool of computing processes (rjcalc_service.dask_tasks),
+  # which a daemonic worker process cannot have: hence DAEMON=False
   command: ["dask", "worker", "tcp://dask-scheduler:8786", "--nworkers", "1", "--nthreads", "1",
-            "--memory-limit", "2GiB", "--no-dashboard"]
+            "--preload", "rjcalc_service.dask_tasks", "--no-dashboard"]
+  environment:
+    DASK_DISTRIBUTED__WORKER__DAEMON: "False"
   depends_on: [dask-scheduler]
   healthcheck: {disable: true}  # the image's check calls the API on :8000; a worker has none
   deploy:

@@ -147,6 +147,9 @@ class ServiceBusy(Exception):
         self.retry_after_s = retry_after_s
         self.kind = kind
 
+    def __reduce__(self) -> tuple[type, tuple[str, int]]:  # raised on Dask workers too
+        return type(self), (self.message, self.retry_after_s)
+
 
 def api_location(core_field: str) -> list[str | int]:
     """JSON path of a core field name, e.g. ``bearing.radial_clearance`` ->

@@ -56,8 +56,13 @@ spec:
       containers:
         - name: worker
           image: rjcalc
+          # the preload starts the worker's own pool of computing processes, which a daemonic
+          # worker process cannot have: hence DAEMON=False; the container's limit bounds memory
           command: ["dask", "worker", "tcp://rjcalc-dask-scheduler:8786", "--nworkers", "1",
-                    "--nthreads", "1", "--memory-limit", "2GiB", "--dashboard-address", ":8789"]
+                    "--nthreads", "1", "--preload", "rjcalc_service.dask_tasks",
+                    "--dashboard-address", ":8789"]
+          env:
+            - {name: DASK_DISTRIBUTED__WORKER__DAEMON, value: "False"}
           ports: [{name: status, containerPort: 8789}]
           readinessProbe:
             httpGet: {path: /health, port: status}

@@ -16,8 +16,6 @@ from rjcalc_service.config import Settings
 ROOT = Path(__file__).resolve().parents[2]
 COMPOSE = ROOT / "compose.yaml"
 KUBERNETES = ROOT / "deploy" / "kubernetes"
-#: Set by the deployment for the Dask integration (its own setting, with RJCALC_DASK_SCHEDULER).
-DASK_SETTING = "RJCALC_DASK_SCHEDULER"
 
 
 def _manifests() -> list[dict[str, Any]]:
@@ -35,7 +33,7 @@ def _containers() -> list[dict[str, Any]]:
 
 
 def _known(name: str) -> bool:
-    return name == DASK_SETTING or name.removeprefix("RJCALC_").lower() in Settings.model_fields
+    return name.removeprefix("RJCALC_").lower() in Settings.model_fields
 
 
 def test_compose_runs_the_replicas_redis_and_the_dask_cluster_from_the_image() -> None:
@@ -48,12 +46,26 @@ def test_compose_runs_the_replicas_redis_and_the_dask_cluster_from_the_image() -
     assert all(services[name]["build"] == "." for name in rjcalc)
     assert services["dask-scheduler"]["command"][:2] == ["dask", "scheduler"]
     for worker in ("dask-worker-1", "dask-worker-2"):
-        assert services[worker]["command"][:3] == ["dask", "worker", "tcp://dask-scheduler:8786"]
+        command = services[worker]["command"]
+        assert command[:3] == ["dask", "worker", "tcp://dask-scheduler:8786"]
+        _runs_the_service(command, services[worker]["environment"])
     for api in ("api-1", "api-2"):
         env = services[api]["environment"]
         assert env["RJCALC_REDIS_URL"] == "redis://redis:6379/0"
         assert all(_known(name) for name in env), env
         assert services[api]["depends_on"]["redis"]["condition"] == "service_healthy"
+
+
+def _runs_the_service(command: list[str], environment: dict[str, str]) -> None:
+    """A Dask worker that can run the service's tasks: the service preloaded (its pool of
+    computing processes), and not daemonic (which could start no such process)."""
+    assert command[command.index("--preload") + 1] == "rjcalc_service.dask_tasks"
+    assert environment["DASK_DISTRIBUTED__WORKER__DAEMON"] == "False"
+
+
+def test_kubernetes_dask_workers_run_the_service() -> None:
+    (worker,) = [c for c in _containers() if c.get("command", [])[:2] == ["dask", "worker"]]
+    _runs_the_service(worker["command"], {e["name"]: e["value"] for e in worker["env"]})
 
 
 def test_every_kubernetes_container_has_probes_and_limits() -> None:
