@@ -416,19 +416,20 @@ def _value_axis(ax: Any, names: list[str] | None, label: str) -> None:
         ax.set_xticks(range(len(names)), names, rotation=30, ha="right")
 
 
+def _edge_marks(
+    ax: Any, xs: Sequence[float], edge: float, marker: str, color: str, label: str
+) -> None:
+    """Markers at ``xs`` on an edge of the axes (``edge`` 0: bottom, 1: top), for points
+    without a value to draw: failed ones, or stable over the whole range."""
+    if xs:
+        ax.plot(xs, [edge] * len(xs), marker, color=color, transform=ax.get_xaxis_transform(),
+                clip_on=False, label=label)  # fmt: skip
+
+
 def _mark_failed(ax: Any, x: Sequence[float], failed: Sequence[bool]) -> None:
     """Points that gave no result, as crosses on the axis (their numbers are not drawn)."""
-    xs = [v for v, bad in zip(x, failed, strict=True) if bad]
-    if xs:
-        ax.plot(
-            xs,
-            [0.0] * len(xs),
-            "x",
-            color="tab:red",
-            transform=ax.get_xaxis_transform(),
-            clip_on=False,
-            label="point failed",
-        )
+    _edge_marks(ax, [v for v, bad in zip(x, failed, strict=True) if bad], 0.0, "x", "tab:red",
+                "point failed")  # fmt: skip
 
 
 #: What a sweep's map shows, by analysis: (grid field, colour bar label).
@@ -457,19 +458,9 @@ def _sweep_curves(value: Any, fig: Any) -> None:
     if value.analysis == "stability":
         ax = fig.subplots()
         ax.plot(x, _summary_column(points, "threshold_rpm"), "o-", label="threshold speed")
-        above = [
-            x[i] for i, p in enumerate(points) if p.summary and p.summary.threshold_above_range
-        ]
-        if above:
-            ax.plot(
-                above,
-                [1.0] * len(above),
-                "^",
-                color="tab:green",
-                clip_on=False,
-                transform=ax.get_xaxis_transform(),
-                label="stable over the whole range",
-            )
+        above = [x[i] for i, p in enumerate(points)
+                 if p.summary and p.summary.threshold_above_range]  # fmt: skip
+        _edge_marks(ax, above, 1.0, "^", "tab:green", "stable over the whole range")
         ax.set_ylabel("threshold speed [rpm]")
         axes: tuple[Any, ...] = (ax,)
     else:
