@@ -527,7 +527,7 @@ def plot_optimize(value: Any, fig: Any) -> None:
     history.set_xlabel("generation")
     history.set_ylabel(label)
     history.set_title(f"{value.sense} ({value.evaluations} designs)")
-    path, reported = next(iter(value.design.items()))  # the optimum when there is one
+    path, reported = next(iter(value.design.root.items()))  # the optimum when there is one
     positions, names = _positions([*(p.values[0] for p in value.points), reported])
     x, at = positions[:-1], positions[-1]
     for feasible, style in (

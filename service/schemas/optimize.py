@@ -262,7 +262,7 @@ class OptimizeResult(OutModel):
     def csv_table(self) -> tuple[list[str], list[list[Any]]]:
         """One row per evaluated design: the variables' values (by path), the objective in API
         units, whether it met the constraints, and why it gave no result."""
-        header = [*self.design, self.objective_kind, "feasible", "error"]
+        header = [*self.design.root, self.objective_kind, "feasible", "error"]
         rows = [
             [
                 *point.values,
