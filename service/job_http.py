@@ -46,15 +46,15 @@ async def respond_job(http: Request, job: Job, model: type[JobOut[Any]]) -> Resp
     that has succeeded answers 200 with its result so (:mod:`rjcalc_service.render`); one
     without a result (queued, running, failed, cancelled) answers its JSON record, since there
     is nothing else to show yet."""
+    media = negotiate(http.headers.get("accept"), CURVE_MEDIA)
+    if media is None:  # refused at once, not after the wait
+        return not_acceptable(http, CURVE_MEDIA)
     wait_s = prefer_wait(http.headers.get("prefer"))
     end = time.monotonic() + wait_s
     jobs = get_engine(http).jobs
     while not job.finished.is_set() and time.monotonic() < end:
         await asyncio.sleep(min(POLL_S, max(0.0, end - time.monotonic())))
         job = jobs.current(job)
-    media = negotiate(http.headers.get("accept"), CURVE_MEDIA)
-    if media is None:
-        return not_acceptable(http, CURVE_MEDIA)
     headers = {"Location": f"/v1/{job.kind}/{job.id}", "Vary": "Accept"}
     if wait_s:
         headers["Preference-Applied"] = f"wait={wait_s:g}"

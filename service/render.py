@@ -14,6 +14,8 @@ import io
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol, runtime_checkable
 
+import numpy as np
+
 CSV = "text/csv"
 SVG = "image/svg+xml"
 PNG = "image/png"
@@ -486,8 +488,6 @@ def _sweep_curves(value: Any, fig: Any) -> None:
 
 
 def _sweep_map(value: Any, fig: Any) -> None:
-    import numpy as np
-
     field, label = SWEEP_MAPS.get(value.analysis, ONSET_MAP)
     grid = np.array(
         [_none_to_nan(row) for row in getattr(value.grid, field) or []], dtype=float, ndmin=2

@@ -41,6 +41,7 @@ class Warmup:
         self.engine = engine
         self._stopping = threading.Event()
         self._started = time.monotonic()
+        self._started_utc = time.strftime("%H:%M:%S", time.gmtime())
         self._gave_up = False
         self.current: str | None = None
         self.thread = threading.Thread(target=self._run, name="rjcalc-warmup", daemon=True)
@@ -60,7 +61,7 @@ class Warmup:
             return
         self.current = None
         self.timer.cancel()
-        elapsed = self.elapsed_s
+        elapsed = time.monotonic() - self._started
         logger.info("presets warm (%d jobs, %d failed)", len(jobs), len(self.engine.warm_failures))
         if self.engine.settings.warm_presets:
             self.engine.warmup_status = (
@@ -104,13 +105,8 @@ class Warmup:
             if self._gave_up
             else ""
         )
-        started = time.strftime("%H:%M:%S", time.gmtime(time.time() - self.elapsed_s))
         at = f" (at {self.current})" if self.current else ""
-        self.engine.warmup_status = f"running since {started} UTC{at}{waited}"
-
-    @property
-    def elapsed_s(self) -> float:
-        return time.monotonic() - self._started
+        self.engine.warmup_status = f"running since {self._started_utc} UTC{at}{waited}"
 
     def _give_up(self) -> None:
         if self.engine.ready.is_set():
